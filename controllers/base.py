@@ -47,7 +47,7 @@ class State:
         return cls.from_vector(np.zeros(12))
 
 
-class CommandKind(str, enum.Enum):
+class CommandKind(enum.StrEnum):
     """What a controller hands to the plant."""
 
     ROTOR_SPEEDS = "rotor_speeds"

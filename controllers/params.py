@@ -96,9 +96,7 @@ class QuadParams:
             ]
         )
 
-    def scaled(
-        self, *, mass_scale: float = 1.0, inertia_scale: float = 1.0
-    ) -> QuadParams:
+    def scaled(self, *, mass_scale: float = 1.0, inertia_scale: float = 1.0) -> QuadParams:
         """Return a copy with mass and inertia scaled (deliberate plant mismatch)."""
         return replace(
             self,

@@ -1,0 +1,109 @@
+"""The closed-loop log: time-major arrays, one row per control step.
+
+Row k holds the state measured at ``t_s[k]``, the reference there, and the command the
+controller issued from it (held until ``t_s[k + 1]``). Metrics and the recording read only this.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+STATE_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r")
+REF_COLUMNS = (
+    "x_ref", "y_ref", "z_ref", "vx_ref", "vy_ref", "vz_ref",
+    "ax_ref", "ay_ref", "az_ref", "yaw_ref", "yaw_rate_ref",
+)  # fmt: skip
+WRENCH_COLUMNS = ("fz", "tx", "ty", "tz")
+ROTOR_COLUMNS = ("w1", "w2", "w3", "w4")
+
+# Solver status codes in ``Log.solver_status``.
+STATUS_NONE = -1  # controller has no solver
+STATUS_OK = 0
+STATUS_NOT_CONVERGED = 1  # solution used, but the solver stopped short of its tolerance
+STATUS_FAILED = 2  # solver failed; the controller fell back (see docs/nmpc.md)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Log:
+    """One controller's closed-loop run.
+
+    Attributes:
+        controller: Controller name.
+        t_s: Control-step times, s, shape (N,).
+        x: True state, paper ordering (``STATE_COLUMNS``), shape (N, 12).
+        x_measured: State handed to the controller (noisy if the scenario says), shape (N, 12).
+        ref: Reference, ``REF_COLUMNS``, shape (N, 11).
+        command: Controller output values, shape (N, 4); ``command_kind`` says rotor speeds or
+            wrench.
+        wrench: Body wrench the saturated rotors produce on the nominal vehicle, shape (N, 4).
+        rotor_speeds_rad_s: Commanded rotor speeds after saturation, shape (N, 4).
+        rotor_speeds_actual_rad_s: Actual rotor speeds at ``t_s`` (differ under motor lag).
+        saturated: Which rotors the limits clipped, shape (N, 4) bool.
+        solve_ms: Controller call time, ms, shape (N,).
+        solver_iterations: Iterations (0 without a solver), shape (N,).
+        solver_status: ``STATUS_*`` codes, shape (N,).
+        solver_cost: Optimal cost (NaN without a solver), shape (N,).
+        wind_w: Wind at ``t_s``, m/s, shape (N, 3).
+        command_kind: ``rotor_speeds`` or ``wrench``.
+        diverged_at_s: Time the run was stopped for divergence, or None.
+        divergence_reason: Why it was stopped, or "".
+        meta: Free-form provenance (scenario, plant, seed).
+    """
+
+    controller: str
+    t_s: np.ndarray
+    x: np.ndarray
+    x_measured: np.ndarray
+    ref: np.ndarray
+    command: np.ndarray
+    wrench: np.ndarray
+    rotor_speeds_rad_s: np.ndarray
+    rotor_speeds_actual_rad_s: np.ndarray
+    saturated: np.ndarray
+    solve_ms: np.ndarray
+    solver_iterations: np.ndarray
+    solver_status: np.ndarray
+    solver_cost: np.ndarray
+    wind_w: np.ndarray
+    command_kind: str = "wrench"
+    diverged_at_s: float | None = None
+    divergence_reason: str = ""
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of logged control steps."""
+        return int(self.t_s.shape[0])
+
+    @property
+    def diverged(self) -> bool:
+        """Whether the run was stopped early."""
+        return self.diverged_at_s is not None
+
+    def save_npz(self, path: str | Path) -> None:
+        """Write every array and the scalar fields to one ``.npz`` file."""
+        names = [f.name for f in fields(self)]
+        arrays = {n: getattr(self, n) for n in names if n not in _SCALAR_FIELDS}
+        scalars = {n: getattr(self, n) for n in names if n in _SCALAR_FIELDS}
+        np.savez_compressed(path, **arrays, _scalars=json.dumps(scalars))
+
+    @classmethod
+    def load_npz(cls, path: str | Path) -> Log:
+        """Read a file written by ``save_npz``."""
+        with np.load(path, allow_pickle=False) as data:
+            scalars = json.loads(str(data["_scalars"]))
+            arrays = {k: data[k] for k in data.files if k != "_scalars"}
+        return cls(**arrays, **scalars)
+
+    def to_dict(self) -> dict:
+        """Plain-Python view (lists), for JSON dumps in tests and tools."""
+        return {
+            k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(self).items()
+        }
+
+
+_SCALAR_FIELDS = {"controller", "command_kind", "diverged_at_s", "divergence_reason", "meta"}
