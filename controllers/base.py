@@ -54,6 +54,15 @@ class CommandKind(enum.StrEnum):
     WRENCH = "wrench"
 
 
+class SolverStatus(enum.IntEnum):
+    """Per-step solver outcome, logged for every controller call."""
+
+    NONE = -1  # controller has no solver
+    OK = 0
+    NOT_CONVERGED = 1  # solution used, but the solver stopped short of its tolerance
+    FAILED = 2  # solver failed; the controller fell back (see docs/nmpc.md)
+
+
 @dataclass(frozen=True, slots=True)
 class Command:
     """A controller output, held by the plant for one control period.
@@ -61,7 +70,8 @@ class Command:
     Attributes:
         kind: ``rotor_speeds`` (rad/s of rotors 1-4) or ``wrench`` ([Fz N, Tx, Ty, Tz N m]).
         values: Shape (4,).
-        info: Controller diagnostics for the log (solve time, iterations, status, cost).
+        info: Controller diagnostics for the log. Keys the bench reads: ``iterations``,
+            ``status`` (a ``SolverStatus`` value), ``cost``; any others are kept as extras.
     """
 
     kind: CommandKind

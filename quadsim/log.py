@@ -20,11 +20,6 @@ REF_COLUMNS = (
 WRENCH_COLUMNS = ("fz", "tx", "ty", "tz")
 ROTOR_COLUMNS = ("w1", "w2", "w3", "w4")
 
-# Solver status codes in ``Log.solver_status``.
-STATUS_NONE = -1  # controller has no solver
-STATUS_OK = 0
-STATUS_NOT_CONVERGED = 1  # solution used, but the solver stopped short of its tolerance
-STATUS_FAILED = 2  # solver failed; the controller fell back (see docs/nmpc.md)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -45,7 +40,7 @@ class Log:
         saturated: Which rotors the limits clipped, shape (N, 4) bool.
         solve_ms: Controller call time, ms, shape (N,).
         solver_iterations: Iterations (0 without a solver), shape (N,).
-        solver_status: ``STATUS_*`` codes, shape (N,).
+        solver_status: ``controllers.base.SolverStatus`` codes, shape (N,).
         solver_cost: Optimal cost (NaN without a solver), shape (N,).
         wind_w: Wind at ``t_s``, m/s, shape (N, 3).
         command_kind: ``rotor_speeds`` or ``wrench``.
