@@ -7,6 +7,7 @@ wind and noise with the MuJoCo plant, so the two differ only in the physics engi
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 
 from controllers.base import Command, State
@@ -34,6 +35,12 @@ class AnalyticPlant:
         self._noise = SensorNoise(options.noise, options.seed)
         self._x = np.zeros(12)
         self._cmd_speeds = np.zeros(4)
+        # Without lag or gusts the input is constant over an advance: one CasADi call runs all
+        # n steps (same SX step function, so the same arithmetic), cached per n.
+        self._held_input = options.motor_time_constant_s <= 0.0 and not any(
+            s > 0.0 for s in options.wind.gust_std_m_s
+        )
+        self._folds: dict[int, ca.Function] = {}
 
     def reset(self, x0: State) -> State:
         """Place the vehicle at ``x0`` with rotors spinning at the nominal hover speed."""
@@ -54,17 +61,30 @@ class AnalyticPlant:
 
     def advance(self, n_steps: int) -> State:
         """Integrate ``n_steps`` RK4 steps; rotors, wind and lag update once per step."""
-        mixer = self._true.mixer
-        kf = self._true.kf
-        x = self._x
-        for _ in range(n_steps):
-            speeds = self._lag.advance(self._cmd_speeds)
-            wrench = mixer @ (kf * speeds**2)
-            wind = self._gusts.advance()
-            x = np.asarray(self._step(x, wrench, wind)).ravel()
-        self._x = x
+        if self._held_input and n_steps > 1:
+            self._x = self._advance_held(n_steps)
+        else:
+            mixer = self._true.mixer
+            kf = self._true.kf
+            x = self._x
+            for _ in range(n_steps):
+                speeds = self._lag.advance(self._cmd_speeds)
+                wrench = mixer @ (kf * speeds**2)
+                wind = self._gusts.advance()
+                x = np.asarray(self._step(x, wrench, wind)).ravel()
+            self._x = x
         self.time_s += n_steps * self.dt_s
-        return State.from_vector(x)
+        return State.from_vector(self._x)
+
+    def _advance_held(self, n_steps: int) -> np.ndarray:
+        # Lag and gusts are advanced once: with both off they return the same values every step.
+        speeds = self._lag.advance(self._cmd_speeds)
+        wind = self._gusts.advance()
+        fold = self._folds.get(n_steps)
+        if fold is None:
+            fold = self._folds[n_steps] = self._step.fold(n_steps)
+        wrench = self._true.mixer @ (self._true.kf * speeds**2)
+        return np.asarray(fold(self._x, wrench, wind)).ravel()
 
     def measure(self) -> State:
         """True state plus sensor noise."""

@@ -1,0 +1,168 @@
+"""Linear aerodynamic drag (eq. 1) added to MuJoCo through the passive-force callback.
+
+Why a callback: MuJoCo's built-in fluid model is quadratic and shape-driven, not the paper's
+``-C_d v``, and a force written into ``xfrc_applied`` before a step is frozen through the four
+RK4 stages (6e-3 m error over 3 s instead of 1e-8 m). ``mjcb_passive`` is evaluated at every
+force evaluation, so drag is integrated at the same order as everything else.
+
+The callback is process-global and fires for every model in the process, and a Python callback
+installed while any model compiles makes the compile fail. So this module installs one
+dispatcher while at least one model is registered, looks the model up by identity (the callback
+receives the very Python objects that ``mj_step`` got), hands unknown models to whatever callback
+was installed before, and restores that callback when the last registration goes away.
+Compile models inside ``callback_suspended()`` while plants are alive.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from controllers.params import DragParams
+
+PassiveCallback = Callable[[mujoco.MjModel, mujoco.MjData], None]
+
+
+@dataclass(slots=True, eq=False)
+class DragHandle:
+    """One model's registration; the owner updates ``wind_w`` in place once per physics step.
+
+    Attributes:
+        model: The compiled model the drag applies to (matched by identity).
+        body_id: The free body that carries the drag.
+        linear_n_s_m: Body-axis linear coefficients (3,), N s/m.
+        rotational_nm_s_rad: Body-axis rotational coefficients (3,), N m s/rad.
+        wind_w: Air velocity in the world frame (3,), m/s; mutable.
+    """
+
+    model: mujoco.MjModel
+    body_id: int
+    linear_n_s_m: np.ndarray
+    rotational_nm_s_rad: np.ndarray
+    wind_w: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    isotropic: bool = False
+    rotational: bool = False
+
+    def apply(self, data: mujoco.MjData) -> None:
+        """Add drag to ``data.qfrc_passive`` (free joint: world force, body torque)."""
+        v_rel_w = data.qvel[0:3] - self.wind_w
+        if self.isotropic:
+            # Equal coefficients: the body-frame rotation cancels, skip it (this runs 4x a step).
+            data.qfrc_passive[0:3] -= self.linear_n_s_m[0] * v_rel_w
+        else:
+            rot = data.xmat[self.body_id].reshape(3, 3)
+            data.qfrc_passive[0:3] -= rot @ (self.linear_n_s_m * (rot.T @ v_rel_w))
+        if self.rotational:
+            data.qfrc_passive[3:6] -= self.rotational_nm_s_rad * data.qvel[3:6]
+
+
+class _Registry:
+    """The single dispatcher and the models it serves."""
+
+    def __init__(self) -> None:
+        self.handles: dict[int, DragHandle] = {}
+        self.previous: PassiveCallback | None = None
+
+    def dispatch(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        handle = self.handles.get(id(model))
+        if handle is not None and handle.model is model:
+            handle.apply(data)
+        elif self.previous is not None:
+            self.previous(model, data)
+
+
+_REGISTRY = _Registry()
+
+
+def register(model: mujoco.MjModel, drag: DragParams, *, body_id: int = 1) -> DragHandle:
+    """Start applying ``drag`` to ``model``; install the dispatcher if it is the first model.
+
+    Args:
+        model: A compiled model with a free joint whose dofs are 0-5.
+        drag: Coefficients along the body axes.
+        body_id: The free body (its ``xmat`` rotates body-axis drag into the world frame).
+
+    Returns:
+        The handle to update wind on and to pass to ``unregister``.
+
+    Raises:
+        ValueError: If ``model`` is already registered.
+    """
+    if id(model) in _REGISTRY.handles:
+        raise ValueError("this MjModel already has drag registered; unregister it first")
+    lin = np.asarray(drag.linear_n_s_m, dtype=float)
+    rot = np.asarray(drag.rotational_nm_s_rad, dtype=float)
+    handle = DragHandle(
+        model=model,
+        body_id=body_id,
+        linear_n_s_m=lin,
+        rotational_nm_s_rad=rot,
+        isotropic=bool(np.all(lin == lin[0])),
+        rotational=bool(np.any(rot != 0.0)),
+    )
+    if not _REGISTRY.handles:
+        _REGISTRY.previous = mujoco.get_mjcb_passive()
+        mujoco.set_mjcb_passive(_REGISTRY.dispatch)
+    _REGISTRY.handles[id(model)] = handle
+    return handle
+
+
+def unregister(handle: DragHandle) -> None:
+    """Stop applying ``handle``'s drag; restore the previous callback after the last one.
+
+    Unregistering twice is a no-op, so ``close()`` paths can call it unconditionally.
+    """
+    if _REGISTRY.handles.get(id(handle.model)) is not handle:
+        return
+    del _REGISTRY.handles[id(handle.model)]
+    if not _REGISTRY.handles:
+        # Only undo our own installation: if someone replaced the dispatcher meanwhile, theirs
+        # stays (they own the restore).
+        if mujoco.get_mjcb_passive() == _REGISTRY.dispatch:
+            mujoco.set_mjcb_passive(_REGISTRY.previous)
+        _REGISTRY.previous = None
+
+
+def active_count() -> int:
+    """Number of models currently receiving drag (0 when the callback is not ours)."""
+    return len(_REGISTRY.handles)
+
+
+@contextmanager
+def passive_drag(
+    model: mujoco.MjModel, drag: DragParams, *, body_id: int = 1
+) -> Iterator[DragHandle]:
+    """Apply ``drag`` to ``model`` inside the block; always unregister on exit.
+
+    Args:
+        model: A compiled model (compile before entering: see module docstring).
+        drag: Coefficients along the body axes.
+        body_id: The free body.
+
+    Yields:
+        The registration handle (set ``handle.wind_w`` to blow wind).
+    """
+    handle = register(model, drag, body_id=body_id)
+    try:
+        yield handle
+    finally:
+        unregister(handle)
+
+
+@contextmanager
+def callback_suspended() -> Iterator[None]:
+    """Remove whatever passive callback is installed for the block (to compile a model).
+
+    A Python ``mjcb_passive`` present during compilation makes MuJoCo's compiler fail, so a
+    second plant compiling while a first one flies needs the callback out of the way briefly.
+    """
+    current = mujoco.get_mjcb_passive()
+    mujoco.set_mjcb_passive(None)
+    try:
+        yield
+    finally:
+        mujoco.set_mjcb_passive(current)
