@@ -132,6 +132,13 @@ def active_count() -> int:
     return len(_REGISTRY.handles)
 
 
+def clear() -> None:
+    """Forget every registration and remove the passive callback (test teardown, recovery)."""
+    _REGISTRY.handles.clear()
+    _REGISTRY.previous = None
+    mujoco.set_mjcb_passive(None)
+
+
 @contextmanager
 def passive_drag(
     model: mujoco.MjModel, drag: DragParams, *, body_id: int = 1
