@@ -32,6 +32,12 @@ class WindSpec:
     gust_std_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
     gust_time_constant_s: float = 1.0
 
+    def __post_init__(self) -> None:
+        if self.gust_time_constant_s <= 0.0:
+            raise ValueError(f"gust_time_constant_s must be > 0, got {self.gust_time_constant_s}")
+        if min(self.gust_std_m_s) < 0.0:
+            raise ValueError(f"gust_std_m_s must be >= 0, got {list(self.gust_std_m_s)}")
+
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class NoiseSpec:
@@ -48,6 +54,11 @@ class NoiseSpec:
     vel_m_s: float = 0.0
     euler_rad: float = 0.0
     omega_rad_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("pos_m", "vel_m_s", "euler_rad", "omega_rad_s"):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
 
     @property
     def enabled(self) -> bool:

@@ -1,0 +1,176 @@
+"""Tracking metrics of the paper (Tables IV-VI) and the bench's extras, as pure functions.
+
+Every definition is stated once, here and in ``docs/metrics.md``. The paper does not define its
+metrics (paper-notes point 7); our choices:
+
+- error ``e(t) = p_ref(t) - p(t)``, position only (m), world frame;
+- ISE = integral of ||e||^2 dt (m^2 s); ITAE = integral of t ||e|| dt (m s^2); both by the
+  trapezoidal rule on the logged control steps;
+- per axis i, on e_i(t):
+  - settling time: the time after the last instant |e_i| was outside the band, band =
+    max(band_fraction * max|e_i|, band_min_m); NaN when |e_i| is outside at the end (never
+    settles); 0 when always inside;
+  - overshoot (m): after the peak error, the largest excursion to the other side of the
+    reference, ``max(0, max(-sign(e_peak) * e_i))`` over t >= t_peak;
+  - steady-state error (m): mean |e_i| over the last ``window_s`` of the run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.base import SolverStatus
+from quadsim.log import Log
+
+AXES = ("x", "y", "z")
+
+
+def ise(t_s: np.ndarray, e: np.ndarray) -> float:
+    """Integral of the squared error norm; ``e`` has shape (N,) or (N, k)."""
+    e2 = _rows(e) ** 2
+    return float(np.trapezoid(e2.sum(axis=1), t_s))
+
+
+def itae(t_s: np.ndarray, e: np.ndarray) -> float:
+    """Integral of time times the absolute error (norm for vectors)."""
+    mag = np.linalg.norm(_rows(e), axis=1)
+    return float(np.trapezoid(t_s * mag, t_s))
+
+
+def rmse(e: np.ndarray) -> float:
+    """Root of the mean squared error norm over samples."""
+    return float(np.sqrt(np.mean(np.sum(_rows(e) ** 2, axis=1))))
+
+
+def settling_time_s(
+    t_s: np.ndarray, e: np.ndarray, *, band_fraction: float = 0.02, band_min: float = 0.0
+) -> float:
+    """Time after the last exit from the band ``|e| <= max(band_fraction * max|e|, band_min)``.
+
+    Returns NaN when the error is outside the band at the end, ``t_s[0]`` when never outside.
+    """
+    mag = np.abs(np.asarray(e, dtype=float))
+    band = max(band_fraction * float(mag.max(initial=0.0)), band_min)
+    outside = np.flatnonzero(mag > band)
+    if outside.size == 0:
+        return float(t_s[0])
+    last = int(outside[-1])
+    if last == mag.size - 1:
+        return math.nan
+    return float(t_s[last + 1])
+
+
+def overshoot(e: np.ndarray) -> float:
+    """Largest excursion past the reference after the peak error (0 if none)."""
+    e = np.asarray(e, dtype=float)
+    if e.size == 0:
+        return math.nan
+    peak = int(np.argmax(np.abs(e)))
+    direction = np.sign(e[peak])
+    if direction == 0.0:
+        return 0.0
+    return float(max(0.0, np.max(-direction * e[peak:])))
+
+
+def steady_state_error(t_s: np.ndarray, e: np.ndarray, *, window_s: float) -> float:
+    """Mean |e| over the last ``window_s`` seconds."""
+    mask = t_s >= t_s[-1] - window_s
+    return float(np.mean(np.abs(np.asarray(e, dtype=float)[mask])))
+
+
+def percentiles_ms(samples: np.ndarray) -> dict[str, float]:
+    """Median, p95, p99 and max of a timing sample (NaN when empty)."""
+    if samples.size == 0:
+        return {"median": math.nan, "p95": math.nan, "p99": math.nan, "max": math.nan}
+    p50, p95, p99 = np.percentile(samples, [50, 95, 99])
+    return {"median": float(p50), "p95": float(p95), "p99": float(p99), "max": float(samples.max())}
+
+
+@dataclass(frozen=True, slots=True)
+class AxisMetrics:
+    """Table IV/V-style figures for one axis."""
+
+    settling_time_s: float
+    overshoot_m: float
+    steady_state_error_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class RunMetrics:
+    """Every metric of one run (see the module docstring for definitions)."""
+
+    ise: float
+    itae: float
+    rmse_m: float
+    max_error_m: float
+    final_error_m: float
+    control_effort: float
+    saturation_time_s: float
+    axes: dict[str, AxisMetrics]
+    solve_ms: dict[str, float]
+    solver_failures: int
+    solver_not_converged: int
+    duration_s: float
+
+
+def position_error(log: Log) -> np.ndarray:
+    """``p_ref - p`` per logged step, shape (N, 3)."""
+    return log.ref[:, 0:3] - log.x[:, 0:3]
+
+
+def compute_metrics(
+    log: Log,
+    *,
+    hover_wrench: np.ndarray,
+    band_fraction: float = 0.02,
+    band_min_m: float = 0.01,
+    steady_state_window_s: float = 10.0,
+) -> RunMetrics:
+    """All metrics of one run.
+
+    Args:
+        log: The run.
+        hover_wrench: u_hover, to measure control effort as integral of ||u - u_hover||^2.
+        band_fraction: Settling band as a fraction of the axis' peak error.
+        band_min_m: Smallest settling band, m.
+        steady_state_window_s: Window at the end of the run for the steady-state error, s.
+    """
+    t, e = log.t_s, position_error(log)
+    if log.n < 2:
+        nan = math.nan
+        axes = {a: AxisMetrics(nan, nan, nan) for a in AXES}
+        return RunMetrics(
+            nan, nan, nan, nan, nan, nan, 0.0, axes, percentiles_ms(log.solve_ms), 0, 0, 0.0
+        )
+    axes = {
+        name: AxisMetrics(
+            settling_time_s(t, e[:, i], band_fraction=band_fraction, band_min=band_min_m),
+            overshoot(e[:, i]),
+            steady_state_error(t, e[:, i], window_s=steady_state_window_s),
+        )
+        for i, name in enumerate(AXES)
+    }
+    norm = np.linalg.norm(e, axis=1)
+    any_saturated = log.saturated.any(axis=1).astype(float)
+    return RunMetrics(
+        ise=ise(t, e),
+        itae=itae(t, e),
+        rmse_m=rmse(e),
+        max_error_m=float(norm.max()),
+        final_error_m=float(norm[-1]),
+        control_effort=ise(t, log.wrench - hover_wrench),
+        saturation_time_s=float(np.trapezoid(any_saturated, t)),
+        axes=axes,
+        solve_ms=percentiles_ms(log.solve_ms),
+        solver_failures=int(np.sum(log.solver_status == SolverStatus.FAILED)),
+        solver_not_converged=int(np.sum(log.solver_status == SolverStatus.NOT_CONVERGED)),
+        duration_s=float(t[-1] - t[0]),
+    )
+
+
+def _rows(e: np.ndarray) -> np.ndarray:
+    e = np.asarray(e, dtype=float)
+    return e[:, None] if e.ndim == 1 else e
