@@ -243,7 +243,7 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
             "control_period_s",
             f"must be a positive multiple of plant.dt_s ({plant.dt_s}), got {period}",
         )
-    thresholds = raw.get("thresholds") or {}
+    thresholds = _flatten(raw.get("thresholds") or {})
     if not isinstance(thresholds, dict) or not all(
         isinstance(v, int | float) and not isinstance(v, bool) for v in thresholds.values()
     ):
@@ -319,6 +319,20 @@ def _controllers(raw: Any, *, source: str, base_dir: Path) -> tuple[ControllerSp
         config = CONTROLLERS[kind].validate(body, source=source, where=where, base_dir=base_dir)
         specs.append(ControllerSpec(name=name, kind=kind, config=config))
     return tuple(specs)
+
+
+def _flatten(node: Any, prefix: str = "") -> Any:
+    """``{nmpc: {ise: 6}}`` and ``{nmpc.ise: 6}`` both become ``{"nmpc.ise": 6}``."""
+    if not isinstance(node, dict):
+        return node
+    flat: dict[str, Any] = {}
+    for key, value in node.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f"{path}."))
+        else:
+            flat[path] = value
+    return flat
 
 
 def _check_thresholds(thresholds: dict, controllers: Sequence[ControllerSpec], source: str) -> None:

@@ -1,0 +1,98 @@
+"""Scenario loading: valid files build, every kind of mistake gives one message naming it."""
+
+import textwrap
+
+import pytest
+
+from quadsim.errors import ScenarioError
+from quadsim.scenario import PlantKind, load_scenario
+
+BASE = """\
+name: probe
+duration_s: 2.0
+reference: {kind: helix, radius_m: 3.0}
+plant: {kind: analytic, mass_scale: 1.1, wind: {mean_w: [1.0, 0.0, 0.0]}}
+controllers:
+  - {kind: open_loop, name: trim}
+thresholds: {trim.ise: 100.0}
+"""
+
+
+def write(tmp_path, text, name="probe.yaml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_load_scenario_builds_validated_sections(tmp_path):
+    s = load_scenario(write(tmp_path, BASE))
+    assert s.plant.kind is PlantKind.ANALYTIC
+    assert s.plant.wind.mean_w == (1.0, 0.0, 0.0)
+    assert s.reference.radius_m == 3.0
+    assert s.controllers[0].name == "trim"
+    assert s.substeps == 10
+    assert s.plant_options().true_params.mass_kg == pytest.approx(1.587 * 1.1)
+
+
+def test_load_scenario_applies_set_overrides_with_validation(tmp_path):
+    s = load_scenario(
+        write(tmp_path, BASE),
+        [
+            "plant.mass_scale=1.3",
+            "controllers.trim.rotor_speeds_rad_s=[1, 2, 3, 4]",
+            "thresholds.trim.ise=5",
+        ],
+    )
+    assert s.plant.mass_scale == 1.3
+    assert s.controllers[0].config.rotor_speeds_rad_s == (1.0, 2.0, 3.0, 4.0)
+    assert s.thresholds == {"trim.ise": 5.0}
+    with pytest.raises(ScenarioError, match=r"plant\.mass_scale must be a number, got 'x'"):
+        load_scenario(write(tmp_path, BASE), ["plant.mass_scale=x"])
+
+
+@pytest.mark.parametrize(
+    ("override", "pattern"),
+    [
+        ("plant.mas_scale=1", r"plant\.mas_scale is not a valid key; did you mean 'mass_scale'"),
+        ("duraton_s=3", r"duraton_s is not a valid key; did you mean 'duration_s'"),
+        ("plant.mass_scale=true", r"plant\.mass_scale must be a number, got True"),
+        ("plant.mass_scale=-1", r"plant\.mass_scale must be > 0, got -1"),
+        ("reference.kind=spiral", r"reference\.kind unknown trajectory 'spiral'; expected one of"),
+        ("reference.radius_m=-1", r"reference\.radius_m must be > 0, got -1"),
+        ("controllers.0.kind=mpc", r"controllers\[0\]\.kind unknown controller 'mpc'"),
+        ("plant.wind.mean_w=[1, 2]", r"plant\.wind\.mean_w must have 3 entries, got 2"),
+        ("plant.kind=bullet", r"plant\.kind must be one of mujoco, analytic; got 'bullet'"),
+        ("control_period_s=0.0015", r"control_period_s must be a positive multiple"),
+        ("thresholds.nobody.ise=1", r"thresholds\.nobody\.ise must be 'CONTROLLER\.METRIC'"),
+        ("plant=3", r"plant must be a mapping, got 3"),
+    ],
+)
+def test_load_scenario_rejects_bad_value_naming_file_and_key(tmp_path, override, pattern):
+    path = write(tmp_path, BASE)
+    with pytest.raises(ScenarioError, match=pattern) as info:
+        load_scenario(path, [override])
+    assert str(path) in str(info.value)
+
+
+def test_load_scenario_requires_name_duration_reference_controllers(tmp_path):
+    path = write(tmp_path, "name: x\nreference: {kind: hover}\ncontrollers: [{kind: open_loop}]\n")
+    with pytest.raises(ScenarioError, match="duration_s is required"):
+        load_scenario(path)
+
+
+def test_load_scenario_reports_missing_file_and_bad_yaml(tmp_path):
+    with pytest.raises(ScenarioError, match=r"cannot read scenario file"):
+        load_scenario(tmp_path / "nope.yaml")
+    bad = write(tmp_path, "name: [unclosed\n", "bad.yaml")
+    with pytest.raises(ScenarioError, match=r"bad\.yaml: not valid YAML at line"):
+        load_scenario(bad)
+
+
+def test_load_scenario_reports_unknown_shipped_name():
+    with pytest.raises(ScenarioError, match="unknown scenario 'helicall'; shipped scenarios"):
+        load_scenario("helicall")
+
+
+def test_set_override_rejects_malformed_item(tmp_path):
+    with pytest.raises(ScenarioError, match="expected KEY.PATH=VALUE"):
+        load_scenario(write(tmp_path, BASE), ["plant.mass_scale"])
