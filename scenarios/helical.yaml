@@ -1,0 +1,25 @@
+name: helical
+description: The paper's helical climb (Section IV-A), NMPC vs Table I PD, on MuJoCo.
+duration_s: 80.0
+control_period_s: 0.01
+paper: helical
+initial_state:
+  pos_w: [0.0, 0.0, 0.0]        # the paper's x0 = 0: the reference starts 3 m away in x
+reference:
+  kind: helix
+  radius_m: 3.0
+  angular_rate_rad_s: 0.01      # as printed; covers 0.8 rad in 80 s (docs/paper-deviations.md #5)
+  climb_rate_m_s: 0.5
+  center_w: [0.0, 0.0]
+  z0_m: 0.0
+  phase_rad: 0.0
+  yaw_rad: 0.0
+plant:
+  kind: mujoco
+  dt_s: 0.001
+  drag: {linear_n_s_m: [0.25, 0.25, 0.25], rotational_nm_s_rad: [0.0, 0.0, 0.0]}
+  seed: 0
+controllers:
+  - name: pd
+    kind: pd
+    gains: gains/pd_table1_helical.yaml
