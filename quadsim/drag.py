@@ -49,15 +49,19 @@ class DragHandle:
 
     def apply(self, data: mujoco.MjData) -> None:
         """Add drag to ``data.qfrc_passive`` (free joint: world force, body torque)."""
-        v_rel_w = data.qvel[0:3] - self.wind_w
+        qvel, qfrc, wind = data.qvel, data.qfrc_passive, self.wind_w
         if self.isotropic:
-            # Equal coefficients: the body-frame rotation cancels, skip it (this runs 4x a step).
-            data.qfrc_passive[0:3] -= self.linear_n_s_m[0] * v_rel_w
+            # Equal coefficients: the body rotation cancels. Scalar code, because this runs four
+            # times per RK4 step and small-array numpy calls cost more than the arithmetic.
+            c = self.linear_n_s_m[0]
+            qfrc[0] -= c * (qvel[0] - wind[0])
+            qfrc[1] -= c * (qvel[1] - wind[1])
+            qfrc[2] -= c * (qvel[2] - wind[2])
         else:
             rot = data.xmat[self.body_id].reshape(3, 3)
-            data.qfrc_passive[0:3] -= rot @ (self.linear_n_s_m * (rot.T @ v_rel_w))
+            qfrc[0:3] -= rot @ (self.linear_n_s_m * (rot.T @ (qvel[0:3] - wind)))
         if self.rotational:
-            data.qfrc_passive[3:6] -= self.rotational_nm_s_rad * data.qvel[3:6]
+            qfrc[3:6] -= self.rotational_nm_s_rad * qvel[3:6]
 
 
 class _Registry:
