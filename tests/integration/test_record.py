@@ -59,7 +59,7 @@ def _helix_log(name: str, *, solver: bool, lag_s: float, n: int = N_STEPS) -> Lo
     )  # fmt: skip
 
 
-def _write(path: Path, logs: list[Log], **kwargs: object):  # noqa: ANN202
+def _write(path: Path, logs: list[Log], **kwargs: object):
     defaults = dict(
         title="helical",
         params=PARAMS,
@@ -73,7 +73,9 @@ class _Recording:
     """A recording read back eagerly: per entity and component, times and rows."""
 
     def __init__(self, path: Path) -> None:
-        store = RrdReader(path).store()
+        reader = RrdReader(path)
+        (entry,) = reader.recordings()
+        store = reader.store(store=entry)
         self.entity_paths = set(store.schema().entity_paths())
         self.static: dict[tuple[str, str], list] = {}
         temporal: dict[tuple[str, str], list[tuple[np.ndarray, list]]] = {}
@@ -107,7 +109,7 @@ def logs() -> list[Log]:
 
 
 @pytest.fixture(scope="module")
-def recorded(tmp_path_factory: pytest.TempPathFactory, logs: list[Log]):  # noqa: ANN201
+def recorded(tmp_path_factory: pytest.TempPathFactory, logs: list[Log]):
     path = tmp_path_factory.mktemp("rec") / "helical.rrd"
     pred = logs[0].x[:, None, 0:3] + np.linspace(0, 1, HORIZON)[None, :, None]
     info = _write(path, logs, horizon_stride=STRIDE, predictions={"nmpc": pred})
@@ -137,7 +139,7 @@ def test_euler_zyx_to_quat_xyzw_is_identity_when_level() -> None:
     np.testing.assert_array_equal(euler_zyx_to_quat_xyzw(np.zeros((2, 3))), [[0, 0, 0, 1]] * 2)
 
 
-def test_write_recording_logs_expected_entity_paths(recorded) -> None:  # noqa: ANN001
+def test_write_recording_logs_expected_entity_paths(recorded) -> None:
     info, rec, _ = recorded
     expected = {"/world", "/world/reference", "/info/overview", "/info/metrics"}
     expected |= {"/series/rotors/limit", "/world/nmpc/horizon"}
@@ -152,7 +154,7 @@ def test_write_recording_logs_expected_entity_paths(recorded) -> None:  # noqa: 
     assert info.size_bytes == info.path.stat().st_size > 0
 
 
-def test_write_recording_series_have_one_row_per_logged_step(recorded, logs) -> None:  # noqa: ANN001
+def test_write_recording_series_have_one_row_per_logged_step(recorded, logs) -> None:
     _, rec, _ = recorded
     series = [(e, c) for (e, c) in rec.temporal if e.startswith("/series/") and "limit" not in e]
     assert len(series) > 50
@@ -166,7 +168,7 @@ def test_write_recording_series_have_one_row_per_logged_step(recorded, logs) -> 
     np.testing.assert_allclose(np.ravel(yaw), np.degrees(logs[0].ref[:, 9]))
 
 
-def test_write_recording_solver_series_only_for_solver_controllers(recorded) -> None:  # noqa: ANN001
+def test_write_recording_solver_series_only_for_solver_controllers(recorded) -> None:
     _, rec, _ = recorded
     assert not [e for e in rec.entity_paths if e.startswith("/series/solver/") and "pd" in e]
     _, status = rec.rows("/series/solver/status/nmpc", "Scalars:scalars")
@@ -175,7 +177,7 @@ def test_write_recording_solver_series_only_for_solver_controllers(recorded) -> 
     assert "/series/wrench/fz/pd_command" not in rec.entity_paths  # pd commands speeds
 
 
-def test_write_recording_3d_path_matches_logged_positions(recorded, logs) -> None:  # noqa: ANN001
+def test_write_recording_3d_path_matches_logged_positions(recorded, logs) -> None:
     _, rec, _ = recorded
     for log in logs:
         (strip,) = rec.static[(f"/world/{log.controller}/path", "LineStrips3D:strips")]
@@ -192,7 +194,7 @@ def test_write_recording_3d_path_matches_logged_positions(recorded, logs) -> Non
     np.testing.assert_allclose(np.array(ref), logs[0].ref[:, 0:3], rtol=1e-6, atol=1e-6)
 
 
-def test_write_recording_thrust_arrows_scale_with_rotor_thrust(recorded, logs) -> None:  # noqa: ANN001
+def test_write_recording_thrust_arrows_scale_with_rotor_thrust(recorded, logs) -> None:
     _, rec, _ = recorded
     _, vectors = rec.rows("/world/pd/body/thrust", "Arrows3D:vectors")
     vectors = np.array(vectors)  # (N, 4, 3)
@@ -203,7 +205,7 @@ def test_write_recording_thrust_arrows_scale_with_rotor_thrust(recorded, logs) -
     np.testing.assert_allclose(origins, PARAMS.rotor_positions_b, atol=1e-7)
 
 
-def test_write_recording_draws_every_stride_th_horizon(recorded, logs) -> None:  # noqa: ANN001
+def test_write_recording_draws_every_stride_th_horizon(recorded, logs) -> None:
     _, rec, pred = recorded
     times, strips = rec.rows("/world/nmpc/horizon", "LineStrips3D:strips")
     rows = np.arange(0, N_STEPS, STRIDE)
@@ -212,7 +214,7 @@ def test_write_recording_draws_every_stride_th_horizon(recorded, logs) -> None: 
     assert "/world/pd/horizon" not in rec.entity_paths
 
 
-def test_write_recording_holds_scenario_text_and_metrics(recorded) -> None:  # noqa: ANN001
+def test_write_recording_holds_scenario_text_and_metrics(recorded) -> None:
     _, rec, _ = recorded
     (overview,) = rec.static[("/info/overview", "TextDocument:text")]
     (metrics,) = rec.static[("/info/metrics", "TextDocument:text")]
@@ -223,12 +225,28 @@ def test_write_recording_holds_scenario_text_and_metrics(recorded) -> None:  # n
     assert rec.static[("/info/metrics", "TextDocument:media_type")] == ["text/markdown"]
 
 
-def test_write_recording_skips_horizons_when_predictions_absent(tmp_path, logs) -> None:  # noqa: ANN001
+def test_write_recording_default_blueprint_has_3d_view_and_a_plot_per_channel(recorded) -> None:
+    info, _, _ = recorded
+    reader = RrdReader(info.path)
+    (entry,) = reader.blueprints()
+    views = {}
+    for chunk in reader.store(store=entry).stream():
+        batch = chunk.to_record_batch()
+        if "ViewBlueprint:space_origin" in batch.schema.names:
+            origin = batch.column("ViewBlueprint:space_origin").to_pylist()[0][0]
+            views[origin] = batch.column("ViewBlueprint:class_identifier").to_pylist()[0][0]
+    assert views.pop("/world") == "3D"
+    assert views.pop("/info/overview") == views.pop("/info/metrics") == "TextDocument"
+    channels = {f"/series/{k}/{ch.name}" for k, (_, chs) in KINDS.items() for ch in chs}
+    assert views == dict.fromkeys(channels, "TimeSeries")
+
+
+def test_write_recording_skips_horizons_when_predictions_absent(tmp_path, logs) -> None:
     info = _write(tmp_path / "r.rrd", logs, horizon_stride=10)
     assert not [e for e in info.entity_paths if e.endswith("/horizon")]
 
 
-def test_write_recording_drops_non_finite_rows_from_3d_only_when_run_diverged(tmp_path) -> None:  # noqa: ANN001
+def test_write_recording_drops_non_finite_rows_from_3d_only_when_run_diverged(tmp_path) -> None:
     log = _helix_log("pd", solver=False, lag_s=0.0, n=50)
     log.x[-1] = np.nan
     rec = _Recording(_write(tmp_path / "d.rrd", [log]).path)
@@ -246,18 +264,18 @@ def test_write_recording_drops_non_finite_rows_from_3d_only_when_run_diverged(tm
         ({"horizon_stride": 5, "predictions": {"nmpc": np.zeros((3, 20, 3))}}, "shape"),
     ],
 )
-def test_write_recording_rejects_bad_arguments(tmp_path, logs, kwargs, match) -> None:  # noqa: ANN001
+def test_write_recording_rejects_bad_arguments(tmp_path, logs, kwargs, match) -> None:
     args = {"logs": logs, **kwargs}
     with pytest.raises(ValueError, match=match):
         _write(tmp_path / "bad.rrd", **args)
 
 
-def test_write_recording_rejects_duplicate_controller_names(tmp_path, logs) -> None:  # noqa: ANN001
+def test_write_recording_rejects_duplicate_controller_names(tmp_path, logs) -> None:
     with pytest.raises(ValueError, match="distinct"):
         _write(tmp_path / "dup.rrd", [logs[0], logs[0]])
 
 
-def test_write_recording_passes_rerun_rrd_verify(recorded) -> None:  # noqa: ANN001
+def test_write_recording_passes_rerun_rrd_verify(recorded) -> None:
     exe = record_viewer.viewer_executable()
     if exe is None:
         pytest.skip("the rerun executable is not installed")
@@ -273,7 +291,7 @@ def test_write_recording_passes_rerun_rrd_verify(recorded) -> None:  # noqa: ANN
 def test_write_recording_spawn_returns_message_quickly_when_headless(
     tmp_path,
     logs,
-    monkeypatch,  # noqa: ANN001
+    monkeypatch,
 ) -> None:
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
@@ -291,7 +309,7 @@ def test_write_recording_spawn_returns_message_quickly_when_headless(
     assert info.path.stat().st_size > 0
 
 
-def test_write_recording_path_matches_csv_positions_when_closed_loop(tmp_path) -> None:  # noqa: ANN001
+def test_write_recording_path_matches_csv_positions_when_closed_loop(tmp_path) -> None:
     sim = pytest.importorskip("quadsim.sim")
     results = pytest.importorskip("quadsim.results")
     from controllers.pd import CascadedPD, load_gains
@@ -316,12 +334,12 @@ def test_write_recording_path_matches_csv_positions_when_closed_loop(tmp_path) -
     np.testing.assert_allclose(np.array(strip), csv_pos, rtol=1e-6, atol=1e-6)
 
 
-def test_view_exits_2_when_file_missing(tmp_path, capsys) -> None:  # noqa: ANN001
+def test_view_exits_2_when_file_missing(tmp_path, capsys) -> None:
     assert main(["view", str(tmp_path / "nope.rrd")]) == 2
     assert "no such file" in capsys.readouterr().err
 
 
-def test_view_exits_2_when_file_is_not_a_recording(tmp_path, capsys) -> None:  # noqa: ANN001
+def test_view_exits_2_when_file_is_not_a_recording(tmp_path, capsys) -> None:
     bogus = tmp_path / "notes.rrd"
     bogus.write_text("hello")
     assert main(["view", str(bogus)]) == 2
@@ -331,7 +349,7 @@ def test_view_exits_2_when_file_is_not_a_recording(tmp_path, capsys) -> None:  #
 def test_view_exits_1_without_starting_a_viewer_when_headless(
     recorded,
     monkeypatch,
-    capsys,  # noqa: ANN001
+    capsys,
 ) -> None:
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
@@ -341,7 +359,7 @@ def test_view_exits_1_without_starting_a_viewer_when_headless(
     assert "no display available" in capsys.readouterr().err
 
 
-def test_viewer_unavailable_reason_is_none_when_display_and_executable_exist(monkeypatch) -> None:  # noqa: ANN001
+def test_viewer_unavailable_reason_is_none_when_display_and_executable_exist(monkeypatch) -> None:
     if shutil.which("rerun") is None and record_viewer.viewer_executable() is None:
         pytest.skip("the rerun executable is not installed")
     monkeypatch.setattr("sys.platform", "linux")
