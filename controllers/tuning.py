@@ -239,7 +239,7 @@ class _CachedRollout:
     def __call__(self, k: np.ndarray) -> list[np.ndarray]:
         key = np.asarray(k, dtype=float).tobytes()
         if key != self._key:
-            self._out = [np.asarray(v, dtype=float).ravel() for v in self._fn(k)]
+            self._out = [v.full().ravel() for v in self._fn(k)]
             self._key = key
             self.calls += 1
             self._remember(np.asarray(k, dtype=float))
@@ -274,7 +274,7 @@ def evaluate_gains(
         trajectory, params=params or QuadParams(), drag=drag or DragParams(),
         config=config or TuningConfig(), clip=clip,
     )  # fmt: skip
-    return _evaluation([np.asarray(v, dtype=float).ravel() for v in fn(gains.to_vector())])
+    return _evaluation([v.full().ravel() for v in fn(gains.to_vector())])
 
 
 def tune_gains(
