@@ -72,6 +72,8 @@ def open_viewer(path: Path) -> tuple[bool, str]:
             code = proc.wait(timeout=_START_WAIT_S)
         except subprocess.TimeoutExpired:
             return True, f"viewer opened on {path} (pid {proc.pid})"
+        if code == 0:  # an already running viewer took the file and this process quit
+            return True, f"{path} handed to the running rerun viewer"
         err.seek(0)
         last = err.read().decode(errors="replace").strip().splitlines()[-1:] or [""]
     return False, f"viewer not opened: `rerun` exited with code {code}: {last[0]}"

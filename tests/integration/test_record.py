@@ -365,3 +365,25 @@ def test_viewer_unavailable_reason_is_none_when_display_and_executable_exist(mon
     monkeypatch.setattr("sys.platform", "linux")
     assert record_viewer.viewer_unavailable_reason({"WAYLAND_DISPLAY": "wayland-0"}) is None
     assert "DISPLAY" in (record_viewer.viewer_unavailable_reason({}) or "")
+
+
+@pytest.mark.parametrize(
+    ("script", "spawned", "message"),
+    [
+        ("echo 'Failed to open connection to X server' >&2; exit 1", False, "code 1: Failed"),
+        ("exit 0", True, "handed to the running rerun viewer"),
+    ],
+)
+def test_open_viewer_reports_outcome_when_viewer_exits_at_once(
+    tmp_path, monkeypatch, script, spawned, message
+) -> None:
+    fake = tmp_path / "rerun"
+    fake.write_text(f"#!/bin/sh\n{script}\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("DISPLAY", ":0")
+    monkeypatch.setattr(record_viewer, "viewer_executable", lambda: str(fake))
+    started = time.perf_counter()
+    got_spawned, got_message = record_viewer.open_viewer(tmp_path / "x.rrd")
+    assert got_spawned is spawned
+    assert message in got_message
+    assert time.perf_counter() - started < 2.0
