@@ -37,7 +37,7 @@ def test_allocate_flags_and_reports_saturation_when_thrust_exceeds_limits():
 
 
 def test_allocate_clips_only_the_offending_rotors_when_torque_is_large():
-    # Low thrust, big roll torque: rotors 1 and 4 (right side) go negative: they clip at 0, no priority.
+    # Low thrust, big roll torque: rotors 1 and 4 (right side) clip at 0, with no priority.
     act = allocate(Command(CommandKind.WRENCH, np.array([8.0, 1.6, 0.0, 0.0])), P)
     np.testing.assert_array_equal(act.saturated, [True, False, False, True])
     np.testing.assert_array_equal(act.rotor_speeds_rad_s[[0, 3]], [0.0, 0.0])
