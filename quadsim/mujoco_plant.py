@@ -11,6 +11,7 @@ as they are: parity against the analytic model is what tells whether they are ri
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -192,6 +193,8 @@ class MujocoPlant:
         has_drag = any(c != 0.0 for c in (*true_drag.linear_n_s_m, *true_drag.rotational_nm_s_rad))
         # Registered last: nothing above may fail while the global callback points at us.
         self._drag = drag.register(self.model, true_drag, body_id=self._body) if has_drag else None
+        # Safety net for a plant dropped without close(): unregister when it is collected.
+        self._finalizer = weakref.finalize(self, drag.unregister, self._drag) if has_drag else None
 
     def compiled_properties(self) -> ModelProperties:
         """Mass, inertia, rotors and step as the plant flies them (after the overrides)."""
@@ -250,9 +253,9 @@ class MujocoPlant:
 
     def close(self) -> None:
         """Unregister the drag callback (idempotent)."""
-        if self._drag is not None:
-            drag.unregister(self._drag)
-            self._drag = None
+        if self._finalizer is not None:
+            self._finalizer()  # runs drag.unregister once, however often close() is called
+        self._drag = None
 
     def __enter__(self) -> MujocoPlant:
         return self

@@ -124,3 +124,10 @@ def test_plant_context_manager_unregisters_when_block_raises():
     with pytest.raises(RuntimeError, match="boom"), MujocoPlant(PlantOptions()):
         raise RuntimeError("boom")
     assert drag.active_count() == 0 and mujoco.get_mjcb_passive() is None
+
+
+def test_plant_unregisters_drag_when_dropped_without_close():
+    plant = MujocoPlant(PlantOptions())
+    assert drag.active_count() == 1
+    del plant
+    assert drag.active_count() == 0 and mujoco.get_mjcb_passive() is None

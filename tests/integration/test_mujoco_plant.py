@@ -58,6 +58,10 @@ def test_plant_takes_rotor_geometry_from_params():
     # The XML mirrors params.py to the 8 digits it is written with.
     np.testing.assert_allclose(file.rotor_positions_b, P.rotor_positions_b, atol=1e-8)
     np.testing.assert_allclose(file.thrust_max_n, P.rotor_thrust_max_n, atol=1e-8)
+    np.testing.assert_allclose(
+        file.yaw_moment_per_thrust_m, P.yaw_moment_per_thrust_m * P.rotor_yaw_signs, atol=1e-8
+    )
+    assert file.mass_kg == P.mass_kg
 
 
 def test_plant_applies_mass_and_inertia_scale():
