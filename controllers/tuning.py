@@ -84,6 +84,14 @@ class TuningConfig:
     options: PDOptions = field(default_factory=PDOptions)
     x0: State = field(default_factory=State.zero)
 
+    def __post_init__(self) -> None:
+        if not (self.duration_s > 0.0 and self.dt_s > 0.0 and self.ks_rho > 0.0):
+            raise ValueError("duration_s, dt_s and ks_rho must be > 0")
+        if not 0.0 <= self.gain_min < self.gain_max:
+            raise ValueError(f"need 0 <= gain_min < gain_max, got {self.gain_min, self.gain_max}")
+        if self.max_iter < 1:
+            raise ValueError(f"max_iter must be >= 1, got {self.max_iter}")
+
     @property
     def n_steps(self) -> int:
         """Number of control periods N."""
@@ -302,66 +310,80 @@ def tune_gains(
     """
     params, drag, config = params or QuadParams(), drag or DragParams(), config or TuningConfig()
     smooth = config.clip_handling is ClipHandling.CONSTRAINT
-    flown = _CachedRollout(build_rollout(trajectory, params=params, drag=drag, config=config,
-                                         clip=True))  # fmt: skip
-    seen = flown if not smooth else _CachedRollout(
-        build_rollout(trajectory, params=params, drag=drag, config=config, clip=False),
-        params.rotor_speed_max_rad_s,
-    )  # fmt: skip
+
+    def rollout(clip: bool, limit: float | None = None) -> _CachedRollout:
+        fn = build_rollout(trajectory, params=params, drag=drag, config=config, clip=clip)
+        return _CachedRollout(fn, limit)
+
+    flown = rollout(True)
+    seen = rollout(False, params.rotor_speed_max_rad_s) if smooth else flown
     k0 = np.clip(start.to_vector(), config.gain_min, config.gain_max)
-    # Optimise k / scale so every variable starts near 1: the gains span four decades.
-    scale = np.where(k0 > 0.0, k0, 1.0)
-    j0 = seen(k0)[0][0]
-    w_scale = 10.0  # rad/s: one unit of the scaled constraint
-
-    def fun(z: np.ndarray) -> tuple[float, np.ndarray]:
-        out = seen(z * scale)
-        if not np.isfinite(out[0][0]):
-            return 1e6, np.zeros_like(z)  # diverged rollout: a wall, let the line search back off
-        return out[0][0] / j0, out[4] * scale / j0
-
-    def con(z: np.ndarray) -> np.ndarray:
-        return -seen(z * scale)[1] / w_scale
-
-    def con_jac(z: np.ndarray) -> np.ndarray:
-        return (-seen(z * scale)[5] * scale / w_scale)[None, :]
-
-    iteration = [0]
-
-    def on_iter(z: np.ndarray) -> None:
-        iteration[0] += 1
-        if progress is not None:
-            progress(iteration[0], float(seen(z * scale)[0][0]))
-
-    bounds = Bounds(config.gain_min / scale, config.gain_max / scale)
+    prob = _ScaledProblem(seen, k0, progress)
     t0 = time.perf_counter()
     res = minimize(
-        fun, k0 / scale, jac=True, bounds=bounds, callback=on_iter,
+        prob.fun, prob.z0, jac=True, callback=prob.on_iter,
+        bounds=Bounds(config.gain_min / prob.scale, config.gain_max / prob.scale),
         method="SLSQP" if smooth else "L-BFGS-B",
-        constraints=[NonlinearConstraint(con, 0.0, np.inf, jac=con_jac)] if smooth else (),
+        constraints=[NonlinearConstraint(prob.con, 0, np.inf, jac=prob.con_jac)] if smooth else (),
         options={"maxiter": config.max_iter},
     )  # fmt: skip
     wall = time.perf_counter() - t0
-    k_opt = np.clip(res.x * scale, config.gain_min, config.gain_max)
+    k_opt = np.clip(res.x * prob.scale, config.gain_min, config.gain_max)
     final = _evaluation(seen(k_opt))
     best = seen.best
     if best is not None and not (final.objective <= best[0] and _feasible(final, params, smooth)):
         k_opt = best[1]
         final = _evaluation(seen(k_opt))
-    feasible = _feasible(final, params, smooth)
     return TuningResult(
         gains=PDGains.from_vector(k_opt),
         start=_evaluation(seen(k0)),
         final=final,
         start_flown=_evaluation(flown(k0)),
         final_flown=_evaluation(flown(k_opt)),
-        iterations=int(getattr(res, "nit", iteration[0])),
+        iterations=int(getattr(res, "nit", prob.iterations)),
         evaluations=seen.calls,
         wall_time_s=wall,
         success=bool(res.success),
         message=str(res.message),
-        feasible=feasible,
+        feasible=_feasible(final, params, smooth),
     )
+
+
+class _ScaledProblem:
+    """Cost and constraint in scaled variables ``z = K / scale`` for scipy.
+
+    The gains span four decades (0.1 to 400): scaling by the start makes every variable start
+    at 1. The cost is divided by its start value and the constraint counted in 10 rad/s.
+    """
+
+    _W_SCALE_RAD_S = 10.0
+
+    def __init__(
+        self, seen: _CachedRollout, k0: np.ndarray, progress: Callable[[int, float], None] | None
+    ) -> None:
+        self._seen = seen
+        self.scale = np.where(k0 > 0.0, k0, 1.0)
+        self.z0 = k0 / self.scale
+        self._j0 = seen(k0)[0][0]
+        self._progress = progress
+        self.iterations = 0
+
+    def fun(self, z: np.ndarray) -> tuple[float, np.ndarray]:
+        out = self._seen(z * self.scale)
+        if not np.isfinite(out[0][0]):
+            return 1e6, np.zeros_like(z)  # diverged rollout: a wall, the line search backs off
+        return out[0][0] / self._j0, out[4] * self.scale / self._j0
+
+    def con(self, z: np.ndarray) -> np.ndarray:
+        return -self._seen(z * self.scale)[1] / self._W_SCALE_RAD_S
+
+    def con_jac(self, z: np.ndarray) -> np.ndarray:
+        return (-self._seen(z * self.scale)[5] * self.scale / self._W_SCALE_RAD_S)[None, :]
+
+    def on_iter(self, z: np.ndarray) -> None:
+        self.iterations += 1
+        if self._progress is not None:
+            self._progress(self.iterations, float(self._seen(z * self.scale)[0][0]))
 
 
 def _feasible(ev: Evaluation, params: QuadParams, smooth: bool) -> bool:

@@ -110,7 +110,9 @@ def test_pd_pitch_and_yaw_increments_give_positive_torques():
 
 def test_pd_output_is_clipped_to_rotor_limits():
     # Rolled far over and spinning: the roll column asks for far beyond both limits.
-    cmd = CascadedPD(TABLE1_HELICAL, P)(0.0, _state(euler=(3.0, 0, 0), omega=(20, 0, 0)), FixedRef())
+    cmd = CascadedPD(TABLE1_HELICAL, P)(
+        0.0, _state(euler=(3.0, 0, 0), omega=(20, 0, 0)), FixedRef()
+    )
     assert cmd.values.max() == P.rotor_speed_max_rad_s and cmd.values.min() == 0.0
     assert cmd.info["rotors_clipped"] == 4
 
