@@ -77,34 +77,25 @@ def write_recording(
         logs: One finished run per controller, all of the same scenario.
         title: Scenario name (the recording's name in the viewer).
         params: Vehicle constants for the drawn airframe, thrust (``kf``) and rotor limit.
-        properties: Plant, controller configuration and anything else worth reading, shown as
-            a table.
+        properties: Plant, controller configuration and the like, shown as a table.
         metrics_markdown: The metrics table, markdown.
         horizon_stride: Draw every ``horizon_stride``-th predicted horizon; None draws none.
         predictions: Per controller name, predicted positions (world, m), shape (N, H, 3).
-            Controllers without an entry are skipped.
         spawn: Also open the file in a viewer when one can start here (never waits headless).
 
     Returns:
         Where the file is, its size, the time it took, the entity paths and the viewer outcome.
 
     Raises:
-        ValueError: If ``logs`` is empty, two controllers share a name, ``horizon_stride`` is
-            not positive or a prediction array has the wrong shape.
+        ValueError: Empty ``logs``, clashing names, ``horizon_stride`` < 1, bad predictions.
     """
-    names = _entity_names(logs)
-    if horizon_stride is not None and horizon_stride < 1:
-        raise ValueError(f"horizon_stride must be >= 1 or None, got {horizon_stride}")
+    names = _checked_names(logs, horizon_stride)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     rec = rr.RecordingStream(APPLICATION_ID)
-    kinds = {"position", "velocity", "attitude", "rates", "wrench", "rotors", "error"}
-    if any(has_solver(log) for log in logs):
-        kinds.add("solver")
-    rec.save(path, default_blueprint=build_blueprint(kinds))
+    rec.save(path, default_blueprint=build_blueprint(_plotted_kinds(logs)))
     try:
-        rec.send_recording_name(title)
         entities = _log_everything(
             rec, logs, names, params=params, horizon_stride=horizon_stride, predictions=predictions
         )
@@ -114,20 +105,24 @@ def write_recording(
         rec.disconnect()  # writes the footer RrdReader.store() needs
     seconds = time.perf_counter() - start
     spawned, message = open_viewer(path) if spawn else (False, "")
-    return RecordingInfo(
-        path=path,
-        size_bytes=path.stat().st_size,
-        log_seconds=seconds,
-        entity_paths=tuple(sorted(set(entities))),
-        spawned=spawned,
-        spawn_message=message,
-    )
+    entity_paths = tuple(sorted(set(entities)))
+    return RecordingInfo(path, path.stat().st_size, seconds, entity_paths, spawned, message)
 
 
-def _entity_names(logs: Sequence[Log]) -> list[str]:
-    """Entity-path names of the controllers, refusing empty input and clashes."""
+def _plotted_kinds(logs: Sequence[Log]) -> set[str]:
+    """Kinds of time series the logs fill (solver plots only when some controller has one)."""
+    kinds = {"position", "velocity", "attitude", "rates", "wrench", "rotors", "error"}
+    if any(has_solver(log) for log in logs):
+        kinds.add("solver")
+    return kinds
+
+
+def _checked_names(logs: Sequence[Log], horizon_stride: int | None) -> list[str]:
+    """Entity-path names of the controllers, refusing empty input, clashes and a bad stride."""
     if not logs:
         raise ValueError("write_recording needs at least one Log, got none")
+    if horizon_stride is not None and horizon_stride < 1:
+        raise ValueError(f"horizon_stride must be >= 1 or None, got {horizon_stride}")
     names = [entity_name(log.controller) for log in logs]
     clashes = sorted({n for n in names if names.count(n) > 1})
     if clashes:
@@ -171,6 +166,7 @@ def _log_text(
     metrics_markdown: str,
 ) -> list[str]:
     """Scenario, plant and controller configuration, and the metrics, as markdown."""
+    rec.send_recording_name(title)
     rec.log(
         OVERVIEW,
         rr.TextDocument(
