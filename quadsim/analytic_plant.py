@@ -86,6 +86,11 @@ class AnalyticPlant:
         wrench = self._true.mixer @ (self._true.kf * speeds**2)
         return np.asarray(fold(self._x, wrench, wind)).ravel()
 
+    @property
+    def wind_w(self) -> np.ndarray:
+        """Wind the vehicle feels during the current physics step, m/s (world frame)."""
+        return self._gusts.current_w.copy()
+
     def measure(self) -> State:
         """True state plus sensor noise."""
         return self._noise.apply(State.from_vector(self._x))

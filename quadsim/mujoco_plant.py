@@ -243,6 +243,11 @@ class MujocoPlant:
         self.time_s += n_steps * self.dt_s
         return self._state()
 
+    @property
+    def wind_w(self) -> np.ndarray:
+        """Wind the vehicle feels during the current physics step, m/s (world frame)."""
+        return self._gusts.current_w.copy()
+
     def measure(self) -> State:
         """True state plus sensor noise."""
         return self._noise.apply(self._state())

@@ -123,6 +123,11 @@ class Plant(Protocol):
         """Integrate ``n_steps`` physics steps with the held actuation; return the true state."""
         ...
 
+    @property
+    def wind_w(self) -> np.ndarray:
+        """Wind during the current physics step, m/s, world frame, shape (3,)."""
+        ...
+
     def measure(self) -> State:
         """The current state as a controller sees it (true state plus sensor noise)."""
         ...

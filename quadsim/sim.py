@@ -101,7 +101,7 @@ def simulate(
         x_meas = plant.measure()
         buf.x_measured[k] = x_meas.to_vector()
         buf.speeds_actual[k] = plant.rotor_speeds_rad_s()
-        buf.wind[k] = getattr(plant, "wind_w", np.zeros(3))
+        buf.wind[k] = plant.wind_w
         try:
             started = time.perf_counter()
             cmd = controller(float(t_grid[k]), x_meas, reference)
