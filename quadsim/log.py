@@ -21,7 +21,6 @@ WRENCH_COLUMNS = ("fz", "tx", "ty", "tz")
 ROTOR_COLUMNS = ("w1", "w2", "w3", "w4")
 
 
-
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Log:
     """One controller's closed-loop run.
