@@ -188,3 +188,27 @@ def test_list_shows_scenarios_trajectories_controllers(capsys):
     out = capsys.readouterr().out
     for word in ("helical", "helix", "lissajous", "pd", "open_loop"):
         assert word in out
+
+
+def test_scenario_record_writes_a_recording_without_a_viewer(probe, tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    rrd = tmp_path / "probe.rrd"
+    assert (
+        main(
+            [
+                "scenario",
+                str(probe),
+                "--quiet",
+                "--controller",
+                "pd",
+                "--record",
+                str(rrd),
+                "--spawn",
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert rrd.stat().st_size > 10_000
+    assert f"recording: {rrd}" in out and "viewer:" in out
