@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
 
     print(f"tune-pd {name}: {config.n_steps} steps of {config.dt_s} s, start {start_path.name}")
     result = tune_gains(trajectory, start, config=config, progress=progress)
-    print(format_summary(result))
+    print(format_summary(result, config.clip_handling))
     out = args.out or Path(f"pd_tuned_{name}.yaml")
     meta = _provenance(name, trajectory, start_path, config, result)
     header = (f"PD gains tuned by `quadsim tune-pd {name}` (paper Algorithm 1, eq. 12-13).\n"
@@ -92,8 +92,9 @@ def _start_path(name: str, start: Path | None) -> Path:
     return data_dir("scenarios") / "gains" / _TABLE1[name]
 
 
-def format_summary(r: TuningResult) -> str:
+def format_summary(r: TuningResult, handling: ClipHandling = ClipHandling.CONSTRAINT) -> str:
     """Objective before/after (optimised and flown loop), iterations, time, constraint."""
+    smooth = handling is ClipHandling.CONSTRAINT
     change = 100.0 * (r.final_flown.objective / r.start_flown.objective - 1.0)
     return "\n".join([
         f"objective J (flown, clipped loop): start {r.start_flown.objective:.6g} -> "
@@ -102,11 +103,17 @@ def format_summary(r: TuningResult) -> str:
         f"tuned {r.final.objective:.6g}",
         f"iterations {r.iterations}, rollouts {r.evaluations}, wall time {r.wall_time_s:.1f} s",
         f"optimiser: {'converged' if r.success else 'stopped'} ({r.message})",
-        f"rotor speed (unclipped) start [{r.start.min_rotor_speed_rad_s:.1f}, "
-        f"{r.start.max_rotor_speed_rad_s:.1f}] -> tuned [{r.final.min_rotor_speed_rad_s:.1f}, "
-        f"{r.final.max_rotor_speed_rad_s:.1f}] rad/s; constraint "
-        + ("satisfied" if r.feasible else "VIOLATED"),
+        f"rotor speed ({'unclipped' if smooth else 'clipped'} loop) start "
+        f"[{r.start.min_rotor_speed_rad_s:.1f}, {r.start.max_rotor_speed_rad_s:.1f}] -> tuned "
+        f"[{r.final.min_rotor_speed_rad_s:.1f}, {r.final.max_rotor_speed_rad_s:.1f}] rad/s; "
+        + _constraint_text(r, smooth),
     ])  # fmt: skip
+
+
+def _constraint_text(r: TuningResult, smooth: bool) -> str:
+    if not smooth:
+        return "limit enforced by the clip"
+    return "constraint satisfied" if r.feasible else "constraint VIOLATED"
 
 
 def _provenance(
