@@ -156,19 +156,7 @@ def pd_law(
     ops = _ops_for(x, k, ref)
     g = dict(zip(GAIN_ORDER, (k[i] for i in range(len(GAIN_ORDER))), strict=True))
     phi, theta, psi = x[6], x[7], x[8]
-    c, s = ops.cos(psi), ops.sin(psi)
-    # Eq. (5)-(6); the velocity errors are rotated the same way (the psi_dot x error term of
-    # the exact derivative is neglected, as the paper does).
-    ex, ey, evx, evy = ref[0] - x[0], ref[1] - x[1], ref[3] - x[3], ref[4] - x[4]
-    x_e, y_e = ex * c + ey * s, -ex * s + ey * c
-    xd_e, yd_e = evx * c + evy * s, -evx * s + evy * c
-    # Eq. (4) as printed; eq. (3) negated: positive roll tilts thrust toward -y.
-    theta_ref = g["kp_x"] * x_e + g["kd_x"] * xd_e
-    phi_ref = -(g["kp_y"] * y_e + g["kd_y"] * yd_e)
-    if options.max_tilt_rad is not None:
-        lim = options.max_tilt_rad
-        phi_ref = ops.fmin(ops.fmax(phi_ref, -lim), lim)
-        theta_ref = ops.fmin(ops.fmax(theta_ref, -lim), lim)
+    phi_ref, theta_ref = _outer_loop(x, ref, g, options, ops)
     rates = _measured_rates(x, options.rate_source, ops)
     phi_ref_dot, theta_ref_dot = 0.0, 0.0
     use_difference = options.angle_ref_rate is AngleRefRate.DIFFERENCE
@@ -185,6 +173,26 @@ def pd_law(
     ]
     omega = [sum(m * v for m, v in zip(row, incr, strict=True)) for row in MIXER_EQ7]
     return omega, [phi_ref, theta_ref]
+
+
+def _outer_loop(
+    x: Any, ref: Any, g: Mapping[str, Any], options: PDOptions, ops: SimpleNamespace
+) -> tuple[Any, Any]:
+    """Eq. (3)-(6): roll and pitch references from the lateral errors in the yaw frame."""
+    c, s = ops.cos(x[8]), ops.sin(x[8])
+    # The velocity errors are rotated like eq. (5)-(6); the psi_dot term of the exact
+    # derivative is neglected, as the paper does.
+    ex, ey, evx, evy = ref[0] - x[0], ref[1] - x[1], ref[3] - x[3], ref[4] - x[4]
+    x_e, y_e = ex * c + ey * s, -ex * s + ey * c
+    xd_e, yd_e = evx * c + evy * s, -evx * s + evy * c
+    # Eq. (4) as printed; eq. (3) negated: positive roll tilts thrust toward -y.
+    theta_ref = g["kp_x"] * x_e + g["kd_x"] * xd_e
+    phi_ref = -(g["kp_y"] * y_e + g["kd_y"] * yd_e)
+    if options.max_tilt_rad is not None:
+        lim = options.max_tilt_rad
+        phi_ref = ops.fmin(ops.fmax(phi_ref, -lim), lim)
+        theta_ref = ops.fmin(ops.fmax(theta_ref, -lim), lim)
+    return phi_ref, theta_ref
 
 
 def _measured_rates(x: Any, source: RateSource, ops: SimpleNamespace) -> list[Any]:

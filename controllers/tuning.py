@@ -328,12 +328,9 @@ def tune_gains(
         options={"maxiter": config.max_iter},
     )  # fmt: skip
     wall = time.perf_counter() - t0
-    k_opt = np.clip(res.x * prob.scale, config.gain_min, config.gain_max)
+    k_opt = _pick_final(seen, np.clip(res.x * prob.scale, config.gain_min, config.gain_max),
+                        params, smooth)  # fmt: skip
     final = _evaluation(seen(k_opt))
-    best = seen.best
-    if best is not None and not (final.objective <= best[0] and _feasible(final, params, smooth)):
-        k_opt = best[1]
-        final = _evaluation(seen(k_opt))
     return TuningResult(
         gains=PDGains.from_vector(k_opt),
         start=_evaluation(seen(k0)),
@@ -347,6 +344,16 @@ def tune_gains(
         message=str(res.message),
         feasible=_feasible(final, params, smooth),
     )
+
+
+def _pick_final(
+    seen: _CachedRollout, k_last: np.ndarray, params: QuadParams, smooth: bool
+) -> np.ndarray:
+    """The optimiser's last iterate, unless a better feasible point was evaluated on the way."""
+    last, best = _evaluation(seen(k_last)), seen.best
+    if best is None or (last.objective <= best[0] and _feasible(last, params, smooth)):
+        return k_last
+    return best[1]
 
 
 class _ScaledProblem:
