@@ -8,7 +8,14 @@ import pytest
 from controllers.base import State
 from controllers.model import dynamics, rk4_step
 from controllers.params import DragParams, QuadParams
-from controllers.pd import CascadedPD, load_gains, reference_vector
+from controllers.pd import (
+    AngleRefRate,
+    CascadedPD,
+    PDOptions,
+    RateSource,
+    load_gains,
+    reference_vector,
+)
 from controllers.tuning import (
     ClipHandling,
     TuningConfig,
@@ -26,9 +33,9 @@ TABLE1 = load_gains(GAINS_FILE)
 HELIX = TRAJECTORIES["helix"]()
 
 
-def _numpy_objective(gains, traj, duration_s: float, dt_s: float = 0.01) -> float:
+def _numpy_objective(gains, traj, duration_s: float, options: PDOptions, dt_s=0.01) -> float:
     """Eq. (12) with the flown controller and numpy RK4: an independent path to the same J."""
-    pd = CascadedPD(gains, P)
+    pd = CascadedPD(gains, P, options=options)
     x = State.zero()
     pd.reset(x)
     total = 0.0
@@ -46,11 +53,22 @@ def _numpy_objective(gains, traj, duration_s: float, dt_s: float = 0.01) -> floa
     return 1000.0 * dt_s * total
 
 
-def test_rollout_objective_equals_flown_pd_in_numpy():
-    cfg = TuningConfig(duration_s=3.0)
+@pytest.mark.parametrize(
+    "options",
+    [
+        PDOptions(),
+        PDOptions(
+            max_tilt_rad=0.2, rate_source=RateSource.BODY, angle_ref_rate=AngleRefRate.DIFFERENCE
+        ),
+    ],
+)
+def test_rollout_objective_equals_flown_pd_in_numpy(options):
+    cfg = TuningConfig(duration_s=3.0, options=options)
     ev = evaluate_gains(TABLE1, HELIX, config=cfg, clip=True)
-    assert ev.objective == pytest.approx(_numpy_objective(TABLE1, HELIX, 3.0), rel=1e-10)
-    assert ev.max_rotor_speed_rad_s == pytest.approx(1500.0)  # the first period clips
+    expected = _numpy_objective(TABLE1, HELIX, 3.0, options)
+    assert ev.objective == pytest.approx(expected, rel=1e-10)
+    if options == PDOptions():
+        assert ev.max_rotor_speed_rad_s == pytest.approx(1500.0)  # the first period clips
 
 
 def test_rollout_gradient_matches_central_differences():
