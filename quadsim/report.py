@@ -48,8 +48,9 @@ def _columns(doc: Mapping[str, Any], study: str | None) -> list[tuple[str, Any]]
     paper = paper_values(study)
     cols: list[tuple[str, Any]] = [(name, entry) for name, entry in doc["controllers"].items()]
     for name, entry in doc["controllers"].items():
-        if entry["kind"] in paper:
-            cols.append((f"{name} (paper)", {"metrics": paper[entry["kind"]], "paper": True}))
+        column = entry.get("paper_column")
+        if column in paper:
+            cols.append((f"paper {column.upper()}", {"metrics": paper[column], "paper": True}))
     return cols
 
 
@@ -127,7 +128,7 @@ def render(doc: Mapping[str, Any], study: str | None = None) -> str:
     if study and paper_values(study):
         parts += [
             "",
-            f"'(paper)' columns: values printed in the paper "
+            f"'paper' columns: values printed in the paper "
             f"({paper_tables()[study]['source']}), not computed here.",
         ]
     return "\n".join(parts)

@@ -35,6 +35,7 @@ def result_dict(result: RunResult) -> dict[str, Any]:
     m = result.metrics
     entry: dict[str, Any] = {
         "kind": result.spec.kind,
+        "paper_column": result.spec.paper_column,
         "status": result.status,
         "diverged_at_s": result.log.diverged_at_s,
         "divergence_reason": result.log.divergence_reason or None,

@@ -111,11 +111,16 @@ class DivergenceSpec:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ControllerSpec:
-    """One entry of ``controllers:``: a display name, a plug-in kind and its validated config."""
+    """One entry of ``controllers:``: a display name, a plug-in kind and its validated config.
+
+    ``paper_column`` (YAML key ``paper``) names the paper's controller this run is set beside
+    (``nmpc`` or ``pd``) when the scenario has a ``paper:`` study.
+    """
 
     name: str
     kind: str
     config: Any
+    paper_column: str | None = None
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -315,9 +320,14 @@ def _controllers(raw: Any, *, source: str, base_dir: Path) -> tuple[ControllerSp
             fail(source, f"{where}.name", f"must be a simple identifier, got {name!r}")
         if name in (s.name for s in specs):
             fail(source, f"{where}.name", f"duplicates controller name {name!r}")
-        body = {k: v for k, v in entry.items() if k not in ("kind", "name")}
+        paper = entry.get("paper")
+        if paper is not None and paper not in ("nmpc", "pd"):
+            fail(
+                source, f"{where}.paper", f"must be nmpc or pd (the paper's columns), got {paper!r}"
+            )
+        body = {k: v for k, v in entry.items() if k not in ("kind", "name", "paper")}
         config = CONTROLLERS[kind].validate(body, source=source, where=where, base_dir=base_dir)
-        specs.append(ControllerSpec(name=name, kind=kind, config=config))
+        specs.append(ControllerSpec(name=name, kind=kind, config=config, paper_column=paper))
     return tuple(specs)
 
 

@@ -22,4 +22,8 @@ plant:
 controllers:
   - name: pd
     kind: pd
+    paper: pd                  # Table I gains: the paper's "optimized PD"
     gains: gains/pd_table1_helical.yaml
+  - name: pd_tuned
+    kind: pd
+    gains: gains/pd_tuned_helical.yaml

@@ -1,0 +1,32 @@
+name: lissajous
+description: The paper's Lissajous curve with quintic take-off (Section IV-B), NMPC vs PD, on MuJoCo.
+duration_s: 80.0
+control_period_s: 0.01
+paper: lissajous
+initial_state:
+  pos_w: [0.0, 0.0, 0.0]
+reference:
+  kind: lissajous
+  amplitude_x_m: 3.0
+  amplitude_y_m: 3.0
+  freq_x_rad_s: 0.02
+  freq_y_rad_s: 0.01
+  phase_x_rad: 0.0
+  phase_y_rad: 0.0
+  z0_m: 0.0
+  altitude_m: 2.0              # not given in the paper (docs/paper-deviations.md #5)
+  takeoff_duration_s: 20.0     # not given in the paper (docs/paper-deviations.md #5)
+  yaw_rad: 0.0
+plant:
+  kind: mujoco
+  dt_s: 0.001
+  drag: {linear_n_s_m: [0.25, 0.25, 0.25], rotational_nm_s_rad: [0.0, 0.0, 0.0]}
+  seed: 0
+controllers:
+  - name: pd
+    kind: pd
+    paper: pd                  # Table I gains: the paper's "optimized PD"
+    gains: gains/pd_table1_lissajous.yaml
+  - name: pd_tuned
+    kind: pd
+    gains: gains/pd_tuned_lissajous.yaml
