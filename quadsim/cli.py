@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "quadsim.commands.validate_model",
     "quadsim.commands.tune_pd",
     "quadsim.commands.bench",
+    "quadsim.commands.paper",
     "quadsim.commands.view",
 )
 
