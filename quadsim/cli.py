@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "quadsim.commands.bench",
     "quadsim.commands.paper",
     "quadsim.commands.view",
+    "quadsim.commands.sweep",
 )
 
 EXIT_OK = 0
