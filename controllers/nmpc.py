@@ -1,0 +1,212 @@
+"""Fixed-weight NMPC of the paper (Section III-B, eq. 14-19, Algorithm 2, Table II).
+
+One configuration for every trajectory. The prediction model is ``controllers.model`` with the
+nominal constants (never the plant). Two solver modes solve the same OCP
+(``controllers.nmpc_problem``): ``rti``, a Gauss-Newton real-time iteration for speed (default),
+and ``ipopt``, solved to tolerance every step as the reference. A failed solve never raises: the
+controller applies the previous plan shifted by one step (hover if there is none), counts it and
+says so in ``Command.info``. ``docs/nmpc.md`` has the OCP, the choices the paper leaves open and
+the measured timings.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.base import Command, CommandKind, SolverStatus, State, Trajectory
+from controllers.nmpc_problem import SolveResult, TrackingOCP, reference_matrix, shift_plan
+from controllers.params import PAPER_THRUST_MAX_N, DragParams, QuadParams
+
+
+class NMPCSolver(enum.StrEnum):
+    """Solver mode."""
+
+    RTI = "rti"
+    IPOPT = "ipopt"
+
+
+class Fallback(enum.StrEnum):
+    """What to apply when a solve fails."""
+
+    SHIFT = "shift"  # previous plan shifted by one step; hover if there is none
+    HOVER = "hover"  # hover wrench
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class NMPCConfig:
+    """NMPC settings; defaults are Table II, the rest are our documented choices.
+
+    Attributes:
+        q_pos_vel: Qp diagonal on [x y z vx vy vz] (Table II).
+        q_euler: Qo diagonal on [phi theta psi] (Table II); references are [0, 0, psi_ref].
+        r_input: R diagonal on u - u_hover (Table II).
+        ts_s: Prediction step Ts, s; also the intended control period.
+        horizon: Prediction steps N.
+        control_horizon: Free input blocks Nc; inputs from step Nc - 1 on are held.
+        u_min: Lower bound on [Fz Tx Ty Tz] (Table II, Tz sign typo fixed: paper-notes 1).
+        u_max: Upper bound on [Fz Tx Ty Tz] (Table II).
+        terminal_weight: Factor on Qp/Qo for x_N; 0 reproduces eq. (14), which has none.
+        solver: ``rti`` (fast, default) or ``ipopt`` (converged reference).
+        rti_iterations: Most Gauss-Newton iterations per call (1 = real-time iteration).
+        rti_cold_iterations: Most iterations of a call without a previous plan (first call
+            after ``reset`` or after a hover fallback), where the guess is far from optimal.
+        rti_step_tol: Stop iterating when the largest input step is below this (N, N m).
+        lm_damping: Levenberg-Marquardt term added to the condensed Hessian's diagonal. 0: the
+            input weights already make the Gauss-Newton Hessian positive definite.
+        ls_max_backtracks: Step halvings of the RTI line search before it keeps the best
+            point tried (0 = always take the full Gauss-Newton step).
+        ls_armijo: Sufficient-decrease constant of the line search.
+        qp_iter_limit: daqp active-set iteration limit; reaching it is a failed solve.
+        ipopt_tol: IPOPT ``tol`` and ``constr_viol_tol``.
+        ipopt_max_iter: IPOPT iteration limit; reaching it is NOT_CONVERGED.
+        ipopt_mu_init_warm: Initial barrier parameter of warm-started solves.
+        accept_not_converged: Apply a NOT_CONVERGED iterate (bound-feasible) instead of falling
+            back; counted either way.
+        fallback: ``shift`` or ``hover``, see ``Fallback``.
+        compile: Compile the RTI function to C (cached on disk, see ``nmpc_codegen``).
+        cache_dir: Cache directory override; None uses ``$QUADSIM_CACHE_DIR`` or
+            ``~/.cache/quadsim``.
+        inject_failures_at: Test hook: call indices (0 = first call after ``reset``) whose
+            solve gets crossed input bounds, so the real solver fails and the fallback runs.
+    """
+
+    q_pos_vel: tuple[float, ...] = (16.0, 16.0, 10.0, 2.0, 1.2, 0.09)
+    q_euler: tuple[float, ...] = (3.0, 3.0, 3.0)
+    r_input: tuple[float, ...] = (0.1, 0.1, 0.1, 0.1)
+    ts_s: float = 0.01
+    horizon: int = 50
+    control_horizon: int = 20
+    u_min: tuple[float, ...] = (0.0, -2.0, -2.0, -1.0)
+    u_max: tuple[float, ...] = (PAPER_THRUST_MAX_N, 2.0, 2.0, 1.0)
+    terminal_weight: float = 0.0
+    solver: NMPCSolver = NMPCSolver.RTI
+    rti_iterations: int = 1
+    rti_cold_iterations: int = 50
+    rti_step_tol: float = 1e-6
+    lm_damping: float = 0.0
+    ls_max_backtracks: int = 10
+    ls_armijo: float = 1e-4
+    qp_iter_limit: int = 1000
+    ipopt_tol: float = 1e-8
+    ipopt_max_iter: int = 200
+    ipopt_mu_init_warm: float = 1e-6
+    accept_not_converged: bool = True
+    fallback: Fallback = Fallback.SHIFT
+    compile: bool = True
+    cache_dir: str | None = None
+    inject_failures_at: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "solver", NMPCSolver(self.solver))
+        object.__setattr__(self, "fallback", Fallback(self.fallback))
+        sizes = {"q_pos_vel": 6, "q_euler": 3, "r_input": 4, "u_min": 4, "u_max": 4}
+        for key, size in sizes.items():
+            if len(getattr(self, key)) != size:
+                raise ValueError(f"NMPCConfig.{key} needs {size} values, got {getattr(self, key)}")
+        if min(*self.q_pos_vel, *self.q_euler, *self.r_input) < 0.0:
+            raise ValueError("NMPCConfig weights must be >= 0")
+        if min(self.r_input) <= 0.0 and self.lm_damping <= 0.0:
+            raise ValueError("NMPCConfig.r_input must be > 0 (or lm_damping > 0) for the QP")
+        if not 1 <= self.control_horizon <= self.horizon:
+            raise ValueError(
+                f"NMPCConfig needs 1 <= control_horizon <= horizon, got "
+                f"{self.control_horizon} and {self.horizon}"
+            )
+        if any(lo > hi for lo, hi in zip(self.u_min, self.u_max, strict=True)):
+            raise ValueError(f"NMPCConfig.u_min {self.u_min} exceeds u_max {self.u_max}")
+        if self.ts_s <= 0.0 or min(self.rti_iterations, self.rti_cold_iterations) < 1:
+            raise ValueError("NMPCConfig needs ts_s > 0 and rti_(cold_)iterations >= 1")
+
+
+class NMPC:
+    """Controller protocol implementation; one instance holds one warm start."""
+
+    name = "nmpc"
+
+    def __init__(
+        self,
+        config: NMPCConfig | None = None,
+        params: QuadParams | None = None,
+        drag: DragParams | None = None,
+    ) -> None:
+        self.config = config or NMPCConfig()
+        self.params = params or QuadParams()
+        self.drag = drag or DragParams()
+        self.ocp = TrackingOCP.from_config(self.config, self.params)
+        if self.config.solver is NMPCSolver.RTI:
+            from controllers.nmpc_rti import RTISolver as SolverClass
+        else:
+            from controllers.nmpc_ipopt import IpoptSolver as SolverClass
+        t0 = time.perf_counter()
+        self._solver = SolverClass(self.ocp, self.params, self.drag, self.config)
+        self.build_time_s = time.perf_counter() - t0
+        self._offsets = self.config.ts_s * np.arange(self.ocp.horizon + 1)
+        self._injected = frozenset(self.config.inject_failures_at)
+        self.reset(State.zero())
+
+    @property
+    def code_origin(self) -> str:
+        """How the solver's functions were obtained: cache, compiled or interpreted."""
+        return self._solver.origin
+
+    @property
+    def plan(self) -> np.ndarray | None:
+        """The input blocks applied last, (Nc, 4), or None before the first call."""
+        return None if self._plan is None else self._plan.copy()
+
+    def reset(self, x0: State) -> None:
+        """Clear the warm start and the counters; the next call starts cold."""
+        del x0  # the OCP takes the measured state at every call
+        self._plan: np.ndarray | None = None
+        self._solver.reset()
+        self.calls = 0
+        self.failures = 0
+        self.not_converged = 0
+        self.fallbacks = 0
+
+    def __call__(self, t_s: float, x: State, ref: Trajectory) -> Command:
+        """Solve the OCP from ``x`` and return the first input block as a wrench command."""
+        x0 = x.to_vector()
+        samples = ref.sample(t_s + self._offsets)
+        ref_rows = reference_matrix(samples.pos_w, samples.vel_w, samples.yaw_rad, float(x0[8]))
+        cold = self._plan is None
+        guess = self.ocp.hover_plan() if cold else shift_plan(self._plan)
+        inject = self.calls in self._injected
+        t0 = time.perf_counter()
+        if np.isfinite(x0).all():
+            result = self._solver.solve(x0, ref_rows, guess, cold=cold, inject_failure=inject)
+        else:
+            result = SolveResult(guess, int(SolverStatus.FAILED), False, 0, float("nan"), {})
+        solve_s = time.perf_counter() - t0
+        plan, fell_back = self._accept(result, guess)
+        self._plan = plan
+        self.calls += 1
+        info = {
+            "iterations": float(result.iterations),
+            "status": float(result.status),
+            "cost": result.cost,
+            "fallback": float(fell_back),
+            "solve_time_s": solve_s,
+            "failures": float(self.failures),
+            "not_converged": float(self.not_converged),
+            **result.extras,
+        }
+        return Command(kind=CommandKind.WRENCH, values=plan[0].copy(), info=info)
+
+    def _accept(self, result: SolveResult, guess: np.ndarray) -> tuple[np.ndarray, bool]:
+        status = SolverStatus(result.status)
+        if status is SolverStatus.FAILED:
+            self.failures += 1
+        elif status is SolverStatus.NOT_CONVERGED:
+            self.not_converged += 1
+        take = result.usable and (status is SolverStatus.OK or self.config.accept_not_converged)
+        if take:
+            return result.plan, False
+        self.fallbacks += 1
+        if self._plan is None or self.config.fallback is Fallback.HOVER:
+            return self.ocp.hover_plan(), True
+        return guess, True

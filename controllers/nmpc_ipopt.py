@@ -1,0 +1,177 @@
+"""Converged NMPC mode: the same OCP solved to tolerance by IPOPT every step.
+
+Multiple shooting (decision variables: the Nc input blocks, then x_1..x_N; one RK4 defect per
+step) expanded to SX, so IPOPT gets sparse exact derivatives cheaply. It is the reference the
+real-time iteration is judged against, not a real-time controller (~15 ms per step here).
+
+Warm start: primal variables, constraint and bound multipliers of the previous solve, all
+shifted by one step, with IPOPT's ``warm_start_init_point`` and a small initial barrier
+parameter. The first call after ``reset`` (or after a failure) starts cold from the guess plan
+simulated forward.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+import numpy as np
+
+from controllers.base import SolverStatus
+from controllers.model import NU, NX
+from controllers.nmpc_problem import NREF, SolveResult, TrackingOCP, casadi_step
+from controllers.params import DragParams, QuadParams
+
+if TYPE_CHECKING:
+    from controllers.nmpc import NMPCConfig
+
+_OK = {"Solve_Succeeded"}
+# Stopped short of the tolerance with a bound-feasible iterate (IPOPT keeps bounds strictly).
+_NOT_CONVERGED = {
+    "Solved_To_Acceptable_Level",
+    "Maximum_Iterations_Exceeded",
+    "Maximum_CpuTime_Exceeded",
+    "Maximum_WallTime_Exceeded",
+}
+
+
+def _nlp(ocp: TrackingOCP, step: ca.Function) -> dict[str, ca.SX]:
+    n, nc = ocp.horizon, ocp.control_horizon
+    u = ca.SX.sym("U", NU, nc)
+    x = ca.SX.sym("X", NX, n)
+    p = ca.SX.sym("p", NX + NREF * (n + 1))
+    x0, ref = p[:NX], ca.reshape(p[NX:], NREF, n + 1)
+    cost = ca.SX(0)
+    defects = []
+    prev = x0
+    for k in range(n):
+        j = ocp.block_of_stage(k)
+        du = u[:, j] - ca.DM(ocp.u_hover)
+        cost += ca.sum1(ca.DM(ocp.r_diag) * du * du)
+        defects.append(step(prev, u[:, j])[0] - x[:, k])
+        e = ca.DM(ocp.sqrt_q) * (x[:NREF, k] - ref[:, k + 1])
+        cost += ocp.stage_weight(k + 1) * ca.sumsqr(e)
+        prev = x[:, k]
+    return {"x": ca.vertcat(ca.vec(u), ca.vec(x)), "p": p, "f": cost, "g": ca.vertcat(*defects)}
+
+
+class IpoptSolver:
+    """Warm-started IPOPT on the multiple-shooting transcription of the OCP."""
+
+    def __init__(
+        self, ocp: TrackingOCP, params: QuadParams, drag: DragParams, config: NMPCConfig
+    ) -> None:
+        self._ocp = ocp
+        self._step = casadi_step(ocp, params, drag)
+        nlp = _nlp(ocp, self._step)
+        base = {
+            "print_time": False,
+            "error_on_fail": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.tol": config.ipopt_tol,
+            "ipopt.constr_viol_tol": config.ipopt_tol,
+            "ipopt.max_iter": config.ipopt_max_iter,
+        }
+        warm = {
+            **base,
+            "ipopt.warm_start_init_point": "yes",
+            "ipopt.mu_init": config.ipopt_mu_init_warm,
+            "ipopt.warm_start_bound_push": 1e-9,
+            "ipopt.warm_start_mult_bound_push": 1e-9,
+            "ipopt.warm_start_slack_bound_push": 1e-9,
+        }
+        self._cold = ca.nlpsol("nmpc_ipopt_cold", "ipopt", nlp, base)
+        self._warm = ca.nlpsol("nmpc_ipopt_warm", "ipopt", nlp, warm)
+        self.origin = "interpreted"  # IPOPT evaluates CasADi's SX virtual machine
+        nc, n = ocp.control_horizon, ocp.horizon
+        self._nu_vars = NU * nc
+        self._lbx = np.concatenate([np.tile(ocp.u_min, nc), np.full(NX * n, -np.inf)])
+        self._ubx = np.concatenate([np.tile(ocp.u_max, nc), np.full(NX * n, np.inf)])
+        self._memory: dict[str, np.ndarray] | None = None
+
+    def reset(self) -> None:
+        """Forget the previous primal-dual solution."""
+        self._memory = None
+
+    def solve(
+        self,
+        x0: np.ndarray,
+        ref: np.ndarray,
+        guess: np.ndarray,
+        *,
+        cold: bool = False,
+        inject_failure: bool = False,
+    ) -> SolveResult:
+        """Solve to tolerance from ``guess`` (and the shifted previous primal-dual point).
+
+        Args:
+            x0: Measured state, (12,).
+            ref: Horizon reference rows, (N+1, 9).
+            guess: Warm-start input blocks, (Nc, 4).
+            cold: No previous plan: also forget the primal-dual memory.
+            inject_failure: Test hook: cross the input bounds so IPOPT itself rejects the
+                problem and the real failure path runs.
+
+        Returns:
+            The plan and diagnostics; see ``SolveResult``.
+        """
+        ocp = self._ocp
+        if cold:
+            self._memory = None
+        lbx, ubx = self._lbx, self._ubx
+        if inject_failure:
+            lbx, ubx = ubx.copy(), lbx.copy()
+            lbx[self._nu_vars :], ubx[self._nu_vars :] = -np.inf, np.inf
+        args = {"p": np.concatenate([x0, ref.ravel()]), "lbx": lbx, "ubx": ubx, "lbg": 0, "ubg": 0}
+        warm = self._memory is not None
+        args.update(self._warm_start(x0, guess))
+        solver = self._warm if warm else self._cold
+        sol = solver(**args)
+        stats = solver.stats()
+        status = _status(stats)
+        w = np.asarray(sol["x"]).ravel()
+        plan = np.clip(w[: self._nu_vars].reshape(ocp.control_horizon, NU), ocp.u_min, ocp.u_max)
+        finite = bool(np.isfinite(w).all())
+        usable = finite and status != SolverStatus.FAILED
+        if usable:
+            self._memory = {
+                "x": w,
+                "lam_g": np.asarray(sol["lam_g"]).ravel(),
+                "lam_x": np.asarray(sol["lam_x"]).ravel(),
+            }
+        else:
+            status, self._memory = SolverStatus.FAILED, None
+        cost = float(sol["f"]) + ocp.state_cost0(x0, ref) if usable else float("nan")
+        extras = {"warm": float(warm), "nlp_time_s": float(stats.get("t_wall_total", np.nan))}
+        return SolveResult(plan, int(status), usable, int(stats.get("iter_count", 0)), cost, extras)
+
+    def _warm_start(self, x0: np.ndarray, guess: np.ndarray) -> dict[str, np.ndarray]:
+        mem = self._memory
+        if mem is None:
+            return {"x0": np.concatenate([guess.ravel(), self._simulate(x0, guess)])}
+        nuv = self._nu_vars
+        xs = mem["x"][nuv:].reshape(-1, NX)
+        x_last = np.asarray(self._step(xs[-1], guess[-1])[0]).ravel()
+        x_shift = np.concatenate([xs[1:].ravel(), x_last])
+        lam_u = mem["lam_x"][:nuv].reshape(-1, NU)
+        lam_x = np.concatenate([lam_u[1:].ravel(), lam_u[-1], np.zeros(mem["x"].size - nuv)])
+        lam_g = mem["lam_g"].reshape(-1, NX)
+        lam_g = np.concatenate([lam_g[1:].ravel(), lam_g[-1]])
+        return {"x0": np.concatenate([guess.ravel(), x_shift]), "lam_x0": lam_x, "lam_g0": lam_g}
+
+    def _simulate(self, x0: np.ndarray, plan: np.ndarray) -> np.ndarray:
+        xs, xk = [], x0
+        for k in range(self._ocp.horizon):
+            xk = np.asarray(self._step(xk, plan[self._ocp.block_of_stage(k)])[0]).ravel()
+            xs.append(xk)
+        return np.concatenate(xs)
+
+
+def _status(stats: dict) -> SolverStatus:
+    name = stats.get("return_status", "")
+    if name in _OK:
+        return SolverStatus.OK
+    if name in _NOT_CONVERGED:
+        return SolverStatus.NOT_CONVERGED
+    return SolverStatus.FAILED
