@@ -142,7 +142,7 @@ def run_dask(
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # any free port: a second sweep must not clash
             silence_logs=logging.ERROR,
         )
     client = Client(cluster if cluster is not None else address)
