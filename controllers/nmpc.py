@@ -67,6 +67,8 @@ class NMPCConfig:
         accept_not_converged: Apply a NOT_CONVERGED iterate (bound-feasible) instead of falling
             back; counted either way.
         fallback: ``shift`` or ``hover``, see ``Fallback``.
+        restart_cold_on_failure: When a warm-started solve fails, solve once more cold from
+            hover (``rti_cold_iterations``) before falling back; counted in ``restarts``.
         compile: Compile the RTI function to C (cached on disk, see ``nmpc_codegen``).
         cache_dir: Cache directory override; None uses ``$QUADSIM_CACHE_DIR`` or
             ``~/.cache/quadsim``.
@@ -96,6 +98,7 @@ class NMPCConfig:
     ipopt_mu_init_warm: float = 1e-6
     accept_not_converged: bool = True
     fallback: Fallback = Fallback.SHIFT
+    restart_cold_on_failure: bool = True
     compile: bool = True
     cache_dir: str | None = None
     inject_failures_at: tuple[int, ...] = ()
@@ -167,6 +170,7 @@ class NMPC:
         self.failures = 0
         self.not_converged = 0
         self.fallbacks = 0
+        self.restarts = 0
 
     def __call__(self, t_s: float, x: State, ref: Trajectory) -> Command:
         """Solve the OCP from ``x`` and return the first input block as a wrench command."""
@@ -177,8 +181,16 @@ class NMPC:
         guess = self.ocp.hover_plan() if cold else shift_plan(self._plan)
         inject = self.calls in self._injected
         t0 = time.perf_counter()
+        restarted = False
         if np.isfinite(x0).all():
             result = self._solver.solve(x0, ref_rows, guess, cold=cold, inject_failure=inject)
+            if not result.usable and not cold and self.config.restart_cold_on_failure:
+                # A shifted plan whose prediction nears pitch pi/2 gives a singular QP; from
+                # hover the prediction stays regular.
+                restarted = True
+                self.restarts += 1
+                hover = self.ocp.hover_plan()
+                result = self._solver.solve(x0, ref_rows, hover, cold=True, inject_failure=inject)
         else:
             result = SolveResult(guess, int(SolverStatus.FAILED), False, 0, float("nan"), {})
         solve_s = time.perf_counter() - t0
@@ -190,6 +202,7 @@ class NMPC:
             "status": float(result.status),
             "cost": result.cost,
             "fallback": float(fell_back),
+            "restarted": float(restarted),
             "solve_time_s": solve_s,
             "failures": float(self.failures),
             "not_converged": float(self.not_converged),

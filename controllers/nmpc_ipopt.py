@@ -110,8 +110,8 @@ class IpoptSolver:
             ref: Horizon reference rows, (N+1, 9).
             guess: Warm-start input blocks, (Nc, 4).
             cold: No previous plan: also forget the primal-dual memory.
-            inject_failure: Test hook: cross the input bounds so IPOPT itself rejects the
-                problem and the real failure path runs.
+            inject_failure: Test hook: NaN references, so IPOPT itself fails and the real
+                failure path runs (CasADi refuses crossed bounds before IPOPT starts).
 
         Returns:
             The plan and diagnostics; see ``SolveResult``.
@@ -119,11 +119,10 @@ class IpoptSolver:
         ocp = self._ocp
         if cold:
             self._memory = None
-        lbx, ubx = self._lbx, self._ubx
+        params = np.concatenate([x0, ref.ravel()])
         if inject_failure:
-            lbx, ubx = ubx.copy(), lbx.copy()
-            lbx[self._nu_vars :], ubx[self._nu_vars :] = -np.inf, np.inf
-        args = {"p": np.concatenate([x0, ref.ravel()]), "lbx": lbx, "ubx": ubx, "lbg": 0, "ubg": 0}
+            params[x0.size :] = np.nan  # IPOPT stops with Invalid_Number_Detected
+        args = {"p": params, "lbx": self._lbx, "ubx": self._ubx, "lbg": 0, "ubg": 0}
         warm = self._memory is not None
         args.update(self._warm_start(x0, guess))
         solver = self._warm if warm else self._cold

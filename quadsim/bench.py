@@ -39,6 +39,7 @@ class ModeRun:
         fallback: Whether the controller fell back, (n,) bool.
         saturated: Whether the allocation clipped any rotor, (n,) bool.
         pos_err_m: ``p_ref - p``, (n, 3).
+        command: Wrench commands, (n, 4).
         wall_s: Whole-run wall time, s.
         build_s: Controller construction time (includes compiling or loading code), s.
         code_origin: How the solver's code was obtained (cache, compiled, interpreted).
@@ -53,6 +54,7 @@ class ModeRun:
     fallback: np.ndarray
     saturated: np.ndarray
     pos_err_m: np.ndarray
+    command: np.ndarray
     wall_s: float
     build_s: float
     code_origin: str
@@ -95,8 +97,22 @@ def run_mode(
     plant_kind: str = "analytic",
     config: NMPCConfig | None = None,
     substeps: int = 10,
+    x0: State | None = None,
 ) -> ModeRun:
-    """Fly ``trajectory`` for ``duration_s`` with the NMPC in ``mode`` and record everything."""
+    """Fly ``trajectory`` for ``duration_s`` with the NMPC in ``mode`` and record everything.
+
+    Args:
+        mode: ``rti`` or ``ipopt`` (ignored when ``config`` is given).
+        trajectory: Reference.
+        duration_s: Simulated time, s.
+        plant_kind: ``analytic`` or ``mujoco``.
+        config: Full controller configuration; default ``NMPCConfig(solver=mode)``.
+        substeps: Plant steps per control period (plant step = ts_s / substeps).
+        x0: Initial state; default the paper's x0 = 0.
+
+    Returns:
+        Per-step records of the run.
+    """
     cfg = config or NMPCConfig(solver=mode)
     options = PlantOptions(dt_s=cfg.ts_s / substeps)
     t0 = time.perf_counter()
@@ -104,7 +120,7 @@ def run_mode(
     build_s = time.perf_counter() - t0
     plant = make_plant(plant_kind, options)
     try:
-        rec = _closed_loop(ctrl, plant, trajectory, duration_s, substeps)
+        rec = _closed_loop(ctrl, plant, trajectory, duration_s, substeps, x0 or State.zero())
     finally:
         plant.close()
     return ModeRun(
@@ -113,18 +129,18 @@ def run_mode(
 
 
 def _closed_loop(
-    ctrl: NMPC, plant: object, ref: Trajectory, duration_s: float, substeps: int
+    ctrl: NMPC, plant: object, ref: Trajectory, duration_s: float, substeps: int, x0: State
 ) -> dict:
     n = int(round(duration_s / ctrl.config.ts_s))
     clock = time.perf_counter
     call_ms, plant_ms = np.zeros(n), np.zeros(n)
     iters, status = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
     fallback, saturated = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    err = np.zeros((n, 3))
+    err, command = np.zeros((n, 3)), np.zeros((n, 4))
     ref_pos = ref.sample(ctrl.config.ts_s * np.arange(n)).pos_w
     start = clock()
-    plant.reset(State.zero())
-    ctrl.reset(State.zero())
+    plant.reset(x0)
+    ctrl.reset(x0)
     max_tilt = 0.0
     for k in range(n):
         x = plant.measure()
@@ -133,6 +149,7 @@ def _closed_loop(
         a = clock()
         cmd = ctrl(k * ctrl.config.ts_s, x, ref)
         b = clock()
+        command[k] = cmd.values
         act = plant.apply(cmd)
         plant.advance(substeps)
         c = clock()
@@ -147,6 +164,7 @@ def _closed_loop(
         "fallback": fallback,
         "saturated": saturated,
         "pos_err_m": err,
+        "command": command,
         "wall_s": clock() - start,
         "max_tilt_rad": max_tilt,
     }
