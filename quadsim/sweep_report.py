@@ -119,8 +119,8 @@ def _headline(
     for name, mine in by_name.items():
         s = stats(mine)
         text.append(
-            f"{name}: median ISE {s['ise.median']:.4g} (p90 {s['ise.p90']:.4g}, worst "
-            f"{s['ise.worst']:.4g}), diverged {100 * s['divergence_rate']:.0f}%, "
+            f"{name}: median ISE {_num(s['ise.median'])} (p90 {_num(s['ise.p90'])}, worst "
+            f"{_num(s['ise.worst'])}), diverged {100 * s['divergence_rate']:.0f}%, "
             f"errors {100 * s['error_rate']:.0f}%."
         )
     if len(sweep.controllers) >= 2:
@@ -129,7 +129,7 @@ def _headline(
         text.append(
             f"{a} beats {b} on ISE in {c['wins']:.0f} of {c['pairs']:.0f} paired runs "
             f"({_pct(c['wins'], c['pairs'])}), median ISE ratio {a}/{b} "
-            f"{c['ise_ratio.median']:.3g}."
+            f"{_num(c['ise_ratio.median'], 3)}."
         )
     return " ".join(text)
 
@@ -143,7 +143,7 @@ def _stats_table(by_name: dict[str, list[Row]]) -> list[str]:
     lines.append("|---" * (len(cols) + 5) + "|")
     for name, mine in by_name.items():
         s = stats(mine)
-        cells = [f"{s[f'{k}.{q}']:.4g}" for k, _ in METRICS for q in ("median", "p90", "worst")]
+        cells = [_num(s[f"{k}.{q}"]) for k, _ in METRICS for q in ("median", "p90", "worst")]
         rates = [_rate(s[k]) for k in ("divergence_rate", "error_rate", "solver_failure_rate")]
         lines.append(f"| {name} | {len(mine)} | " + " | ".join(cells + rates) + " |")
     return [*lines, ""]
@@ -159,8 +159,8 @@ def _comparison(controllers: Sequence[str], by_name: dict[str, list[Row]]) -> li
         "",
         f"Paired by run_id (same perturbation and seed): {a} has the lower ISE in "
         f"{c['wins']:.0f} of {c['pairs']:.0f} pairs ({_pct(c['wins'], c['pairs'])}); a finished "
-        f"run beats a diverged one. Median ratio {a}/{b}: ISE {c['ise_ratio.median']:.3g}, "
-        f"RMSE {c['rmse_ratio.median']:.3g} (over pairs where both finished).",
+        f"run beats a diverged one. Median ratio {a}/{b}: ISE {_num(c['ise_ratio.median'], 3)}, "
+        f"RMSE {_num(c['rmse_ratio.median'], 3)} (over pairs where both finished).",
         "",
     ]
 
@@ -193,19 +193,38 @@ def _plots(sweep: Sweep, by_name: dict[str, list[Row]], out: Path) -> list[Path]
 
 
 def _axis_plot(by_name: dict[str, list[Row]], column: str, path: Path) -> Path:
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(4.2 * len(METRICS), 3.6), dpi=100)
-    for ax, (key, label) in zip(axes, METRICS, strict=True):
+    fig, axes = plt.subplots(1, len(METRICS) + 1, figsize=(4.2 * (len(METRICS) + 1), 3.6), dpi=100)
+    for ax, (key, label) in zip(axes, METRICS, strict=False):
         for name, rows in by_name.items():
             ok = [r for r in rows if r["status"] == "ok" and key in r]
             ax.scatter([r[column] for r in ok], [r[key] for r in ok], s=14, alpha=0.7, label=name)
         ax.set(xlabel=column[4:], ylabel=label)
         _log_if_wide(ax, [r[key] for rows in by_name.values() for r in rows if key in r])
+    for name, rows in by_name.items():
+        axes[-1].plot(*_divergence_by_value(rows, column), "o-", label=name)
+    axes[-1].set(xlabel=column[4:], ylabel="diverged fraction", ylim=(-0.05, 1.05))
     axes[0].legend()
-    fig.suptitle(f"metrics vs {column[4:]} (finished runs)")
+    fig.suptitle(f"metrics vs {column[4:]} (finished runs) and divergence")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def _divergence_by_value(rows: Sequence[Row], column: str) -> tuple[list[float], list[float]]:
+    """Diverged fraction per distinct value, or per sixth of the range for sampled axes."""
+    x = np.array([r[column] for r in rows], dtype=float)
+    hit = np.array([r["status"] == "diverged" for r in rows], dtype=float)
+    if x.size == 0:
+        return [], []
+    levels = np.unique(x)
+    if levels.size > 6:
+        edges = np.linspace(x.min(), x.max(), 7)
+        index = np.clip(np.digitize(x, edges[1:-1]), 0, 5)
+        centres = 0.5 * (edges[:-1] + edges[1:])
+        used = [i for i in range(6) if np.any(index == i)]
+        return [centres[i] for i in used], [hit[index == i].mean() for i in used]
+    return list(levels), [hit[x == v].mean() for v in levels]
 
 
 def _distribution_plot(by_name: dict[str, list[Row]], path: Path) -> Path:
@@ -232,6 +251,10 @@ def _log_if_wide(ax: Any, values: Sequence[float]) -> None:
 
 def _max(values: np.ndarray) -> float:
     return float(values.max()) if values.size else np.nan
+
+
+def _num(value: float, digits: int = 4) -> str:
+    return f"{value:.{digits}g}" if np.isfinite(value) else "n/a"
 
 
 def _rate(value: float) -> str:
