@@ -20,6 +20,11 @@ plant:
   drag: {linear_n_s_m: [0.25, 0.25, 0.25], rotational_nm_s_rad: [0.0, 0.0, 0.0]}
   seed: 0
 controllers:
+  - name: nmpc
+    kind: nmpc
+    paper: nmpc
+    config:
+      solver: rti              # real-time iteration (default); "ipopt" = converged reference
   - name: pd
     kind: pd
     paper: pd                  # Table I gains: the paper's "optimized PD"

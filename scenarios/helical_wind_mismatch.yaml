@@ -22,6 +22,11 @@ plant:
   noise: {pos_m: 0.005, vel_m_s: 0.01, euler_rad: 0.002, omega_rad_s: 0.01}
   seed: 1
 controllers:
+  - name: nmpc
+    kind: nmpc
+    paper: nmpc
+    config:
+      solver: rti              # real-time iteration (default); "ipopt" = converged reference
   - name: pd
     kind: pd
     paper: pd                  # Table I gains: the paper's "optimized PD"
