@@ -1,0 +1,77 @@
+"""``quadsim paper`` end to end on a short horizon: every artefact is written and labelled."""
+
+import json
+
+import pytest
+
+from quadsim.claims import reduction_cases, reduction_pct
+from quadsim.cli import main
+
+pytestmark = pytest.mark.nmpc
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    code = main(["paper", "--out", str(out), "--quiet", "--set", "duration_s=2"])
+    return out, code
+
+
+def test_paper_writes_report_results_figures_and_recordings(report_dir):
+    out, code = report_dir
+    assert code in (0, 1)
+    for name in (
+        "report.md",
+        "results.json",
+        "helical_analytic.png",
+        "helical_mujoco.png",
+        "lissajous_mujoco.png",
+        "wind_mismatch_mujoco.png",
+        "helical.rrd",
+        "lissajous.rrd",
+    ):
+        assert (out / name).stat().st_size > 0, name
+
+
+def test_paper_report_has_every_section_and_labels_paper_values(report_dir):
+    text = (report_dir[0] / "report.md").read_text()
+    for heading in (
+        "## Table VI",
+        "## Table IV",
+        "## Table V",
+        "## The paper's claims",
+        "## Model mismatch",
+        "## Figures",
+        "## Provenance",
+    ):
+        assert heading in text
+    assert "paper NMPC" in text and "paper PD" in text
+    assert "5.362" in text  # the paper's helical NMPC ISE, shown as the paper's
+    assert "mujoco " in text and "casadi " in text  # versions in the provenance
+
+
+def test_paper_results_json_holds_every_run(report_dir):
+    doc = json.loads((report_dir[0] / "results.json").read_text())
+    flown = {(r["study"], r["plant"]) for r in doc["runs"]}
+    assert {
+        ("helical", "analytic"),
+        ("helical", "mujoco"),
+        ("lissajous", "analytic"),
+        ("lissajous", "mujoco"),
+        ("wind_mismatch", "mujoco"),
+    } == flown
+    assert all("nmpc" in r["controllers"] for r in doc["runs"])
+
+
+def test_reduction_pct_and_verdicts_on_known_numbers():
+    assert reduction_pct(1.0, 4.0) == pytest.approx(75.0)
+    docs = {
+        ("helical", "mujoco"): {
+            "controllers": {
+                "nmpc": {"status": "ok", "metrics": {"ise": 1.0, "itae": 1.0}},
+                "pd": {"status": "ok", "metrics": {"ise": 10.0, "itae": 2.0}},
+            }
+        }
+    }
+    verdicts = {(c.metric, c.verdict) for c in reduction_cases(docs, ("pd",))}
+    assert verdicts == {("ise", "holds"), ("itae", "partly")}
