@@ -148,10 +148,18 @@ class Progress:
             return
         elapsed = time.perf_counter() - self._started
         left = self._total - self._done
-        eta = f"{elapsed / self._done * left:6.0f} s" if self._done else "     ? s"
+        eta = _clock(elapsed / self._done * left) if self._done else "?"
         bar = "#" * int(24 * self._done / max(self._total, 1))
         sys.stderr.write(
             f"\rsweep [{bar:<24}] {self._done}/{self._total} finished, {self._failed} failed, "
-            f"{self._diverged} diverged, {min(self._slots, left)} running, eta {eta} "
+            f"{self._diverged} diverged, {min(self._slots, left)} running, eta {eta:>7} "
         )
         sys.stderr.flush()
+
+
+def _clock(seconds: float) -> str:
+    minutes, secs = divmod(int(round(seconds)), 60)
+    hours, minutes = divmod(minutes, 60)
+    return (
+        f"{hours}h{minutes:02d}m" if hours else f"{minutes}m{secs:02d}s" if minutes else f"{secs}s"
+    )
