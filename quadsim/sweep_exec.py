@@ -48,7 +48,7 @@ def run_unit(unit: WorkUnit) -> list[Row]:
         started = time.perf_counter()
         try:
             scenario = load_scenario(unit.scenario, unit.overrides)
-        except Exception as exc:  # noqa: BLE001 - a sweep records a failing run and goes on
+        except Exception as exc:  # a sweep records a failing run and goes on
             wall = time.perf_counter() - started
             return [error_row(unit, name, exc, wall) for name in unit.controllers]
         return [_fly(unit, scenario, name) for name in unit.controllers]
@@ -58,7 +58,7 @@ def _fly(unit: WorkUnit, scenario: Scenario, name: str) -> Row:
     started = time.perf_counter()
     try:
         (result,) = run_scenario(scenario, controllers=[name])
-    except Exception as exc:  # noqa: BLE001 - recorded, the other controllers still fly
+    except Exception as exc:  # recorded, the other controllers still fly
         return error_row(unit, name, exc, time.perf_counter() - started)
     entry = result_dict(result)
     metrics = {
@@ -169,7 +169,7 @@ def _drain(done: Iterable[Future], futures: dict[Any, WorkUnit], on_rows: RowsFn
     for future in done:
         try:
             rows = future.result()
-        except Exception:  # noqa: BLE001 - the engine lost the worker, not the run's own failure
+        except Exception:  # the engine lost the worker, not the run's own failure
             lost += 1
             continue
         on_rows(futures[future], rows)

@@ -1,7 +1,7 @@
 # The paper's helical climb under plant mismatch and wind: is the tracking "robust without
 # retuning"? Every point is flown by each controller on the same perturbed plant and seed, so
 # the summary can pair them. 3 x 3 grid x 3 wind samples x 2 gust seeds = 54 runs per controller
-# (docs/sweeps.md gives the measured time; about 3 minutes on 2 cores with the local executor).
+# (docs/sweeps.md gives the measured time; 3.5-4 minutes on 2 cores with the local executor).
 # With NMPC in the scenario, compare it with `controllers: [nmpc, pd]` (one NMPC run costs far
 # more than a PD run: reduce the grid or use --executor dask on more cores).
 name: helical_robustness
