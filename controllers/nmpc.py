@@ -21,6 +21,9 @@ from controllers.base import Command, CommandKind, SolverStatus, State, Trajecto
 from controllers.nmpc_problem import SolveResult, TrackingOCP, reference_matrix, shift_plan
 from controllers.params import PAPER_THRUST_MAX_N, DragParams, QuadParams
 
+# Default roll/pitch bound, rad: see docs/nmpc.md ("State bounds") for the measurements.
+MAX_TILT_RAD = 0.6
+
 
 class NMPCSolver(enum.StrEnum):
     """Solver mode."""
@@ -50,6 +53,19 @@ class NMPCConfig:
         u_min: Lower bound on [Fz Tx Ty Tz] (Table II, Tz sign typo fixed: paper-notes 1).
         u_max: Upper bound on [Fz Tx Ty Tz] (Table II).
         terminal_weight: Factor on Qp/Qo for x_N; 0 reproduces eq. (14), which has none.
+        max_tilt_rad: Bound on |phi| and |theta| of every predicted state x_1..x_N (the paper's
+            unstated state constraints, Section III-B); None = no bound. Soft: see
+            ``state_bound_penalty``.
+        rotor_thrust_limits: Also keep every input block inside the wrenches the four rotors
+            can produce, 0 <= rotor thrust <= kf omega_max^2 through the mixer
+            (``QuadParams.mixer``); Table II's box contains wrenches no rotor setting gives
+            (full thrust with any torque), which the plant's allocation clips.
+        max_body_rate_rad_s: Bound on |p|, |q|, |r| of every predicted state; None = no bound.
+        state_bound_penalty: Exact (L1) penalty per unit of bound violation, summed over the
+            horizon, in cost units per rad (or rad/s). Above the constraint multipliers the
+            penalised OCP has the hard-constrained optimum whenever that is feasible; when it
+            is not (a measured state already beyond the bound), both modes minimise the
+            violation instead of failing.
         solver: ``rti`` (fast, default) or ``ipopt`` (converged reference).
         rti_iterations: Most Gauss-Newton iterations per call (1 = real-time iteration).
         rti_cold_iterations: Most iterations of a call without a previous plan (first call
@@ -60,6 +76,9 @@ class NMPCConfig:
         ls_max_backtracks: Step halvings of the RTI line search before it keeps the best
             point tried (0 = always take the full Gauss-Newton step).
         ls_armijo: Sufficient-decrease constant of the line search.
+        ls_bound_tol: Largest state-bound violation (rad, rad/s) a line-search trial may have
+            and still be accepted on cost decrease alone; beyond it the trial must decrease
+            the penalised merit. Avoids the Maratos effect (``docs/nmpc.md``).
         qp_iter_limit: daqp active-set iteration limit; reaching it is a failed solve.
         ipopt_tol: IPOPT ``tol`` and ``constr_viol_tol``.
         ipopt_max_iter: IPOPT iteration limit; reaching it is NOT_CONVERGED.
@@ -85,6 +104,10 @@ class NMPCConfig:
     u_min: tuple[float, ...] = (0.0, -2.0, -2.0, -1.0)
     u_max: tuple[float, ...] = (PAPER_THRUST_MAX_N, 2.0, 2.0, 1.0)
     terminal_weight: float = 0.0
+    max_tilt_rad: float | None = MAX_TILT_RAD
+    max_body_rate_rad_s: float | None = None
+    rotor_thrust_limits: bool = False
+    state_bound_penalty: float = 1e4
     solver: NMPCSolver = NMPCSolver.RTI
     rti_iterations: int = 1
     rti_cold_iterations: int = 50
@@ -92,6 +115,7 @@ class NMPCConfig:
     lm_damping: float = 0.0
     ls_max_backtracks: int = 10
     ls_armijo: float = 1e-4
+    ls_bound_tol: float = 1e-2
     qp_iter_limit: int = 1000
     ipopt_tol: float = 1e-8
     ipopt_max_iter: int = 200
@@ -121,6 +145,12 @@ class NMPCConfig:
             )
         if any(lo > hi for lo, hi in zip(self.u_min, self.u_max, strict=True)):
             raise ValueError(f"NMPCConfig.u_min {self.u_min} exceeds u_max {self.u_max}")
+        for key in ("max_tilt_rad", "max_body_rate_rad_s"):
+            value = getattr(self, key)
+            if value is not None and not value > 0.0:
+                raise ValueError(f"NMPCConfig.{key} must be > 0 or None, got {value}")
+        if not self.state_bound_penalty > 0.0:
+            raise ValueError("NMPCConfig.state_bound_penalty must be > 0")
         if self.ts_s <= 0.0 or min(self.rti_iterations, self.rti_cold_iterations) < 1:
             raise ValueError("NMPCConfig needs ts_s > 0 and rti_(cold_)iterations >= 1")
 

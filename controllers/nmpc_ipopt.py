@@ -36,6 +36,7 @@ _NOT_CONVERGED = {
 
 
 def _nlp(ocp: TrackingOCP, step: ca.Function) -> dict[str, ca.SX]:
+    """Multiple-shooting NLP; with state bounds, L1 slacks ``s >= 0`` and ``|c_k| - s <= b``."""
     n, nc = ocp.horizon, ocp.control_horizon
     u = ca.SX.sym("U", NU, nc)
     x = ca.SX.sym("X", NX, n)
@@ -52,7 +53,23 @@ def _nlp(ocp: TrackingOCP, step: ca.Function) -> dict[str, ca.SX]:
         e = ca.DM(ocp.sqrt_q) * (x[:NREF, k] - ref[:, k + 1])
         cost += ocp.stage_weight(k + 1) * ca.sumsqr(e)
         prev = x[:, k]
-    return {"x": ca.vertcat(ca.vec(u), ca.vec(x)), "p": p, "f": cost, "g": ca.vertcat(*defects)}
+    w, g = [ca.vec(u), ca.vec(x)], defects
+    if ocp.rotor_map is not None:
+        g.append(ca.vec(ca.mtimes(ca.DM(ocp.rotor_map), u)))  # rotor thrusts, block by block
+    if ocp.bounded_states:
+        # Rows step by step, [x_k[bounded_states] for k = 1..N], as in the RTI's c.
+        c = ca.vec(x[list(ocp.bounded_states), :])
+        slack = ca.SX.sym("S", ocp.bound_rows)
+        cost += ocp.bound_penalty * ca.sum1(slack)
+        g += [c - slack, c + slack]
+        w.append(slack)
+    return {"x": ca.vertcat(*w), "p": p, "f": cost, "g": ca.vertcat(*g)}
+
+
+def _shift(values: np.ndarray, width: int) -> np.ndarray:
+    """Drop the first of the per-step groups of ``width`` values and repeat the last one."""
+    rows = values.reshape(-1, width)
+    return np.concatenate([rows[1:].ravel(), rows[-1]])
 
 
 class IpoptSolver:
@@ -86,8 +103,21 @@ class IpoptSolver:
         self.origin = "interpreted"  # IPOPT evaluates CasADi's SX virtual machine
         nc, n = ocp.control_horizon, ocp.horizon
         self._nu_vars = NU * nc
-        self._lbx = np.concatenate([np.tile(ocp.u_min, nc), np.full(NX * n, -np.inf)])
-        self._ubx = np.concatenate([np.tile(ocp.u_max, nc), np.full(NX * n, np.inf)])
+        nb = ocp.bound_rows
+        self._nx_vars = NX * n
+        self._lbx = np.concatenate([np.tile(ocp.u_min, nc), np.full(NX * n, -np.inf), np.zeros(nb)])
+        self._ubx = np.concatenate([np.tile(ocp.u_max, nc), np.full(NX * n + nb, np.inf)])
+        self._nr = 0 if ocp.rotor_map is None else self._nu_vars
+        self._g_bounds: dict[str, float | np.ndarray] = {"lbg": 0, "ubg": 0}
+        if nb or self._nr:
+            limits = ocp.bound_limits()
+            self._g_bounds = {
+                "lbg": np.concatenate([np.zeros(NX * n + self._nr), np.full(nb, -np.inf), -limits]),
+                "ubg": np.concatenate(
+                    [np.zeros(NX * n), np.full(self._nr, ocp.rotor_thrust_max), limits]
+                    + [np.full(nb, np.inf)]
+                ),
+            }
         self._memory: dict[str, np.ndarray] | None = None
 
     def reset(self) -> None:
@@ -122,7 +152,7 @@ class IpoptSolver:
         params = np.concatenate([x0, ref.ravel()])
         if inject_failure:
             params[x0.size :] = np.nan  # IPOPT stops with Invalid_Number_Detected
-        args = {"p": params, "lbx": self._lbx, "ubx": self._ubx, "lbg": 0, "ubg": 0}
+        args = {"p": params, "lbx": self._lbx, "ubx": self._ubx, **self._g_bounds}
         warm = self._memory is not None
         args.update(self._warm_start(x0, guess))
         solver = self._warm if warm else self._cold
@@ -148,16 +178,33 @@ class IpoptSolver:
     def _warm_start(self, x0: np.ndarray, guess: np.ndarray) -> dict[str, np.ndarray]:
         mem = self._memory
         if mem is None:
-            return {"x0": np.concatenate([guess.ravel(), self._simulate(x0, guess)])}
-        nuv = self._nu_vars
-        xs = mem["x"][nuv:].reshape(-1, NX)
+            start = [guess.ravel(), self._simulate(x0, guess)]
+            if self._ocp.bound_rows:
+                xs = start[1].reshape(-1, NX)[:, list(self._ocp.bounded_states)].ravel()
+                start.append(np.maximum(np.abs(xs) - self._ocp.bound_limits(), 0.0))
+            return {"x0": np.concatenate(start)}
+        nuv, nxv = self._nu_vars, self._nx_vars
+        nbs = len(self._ocp.bounded_states)
+        xs = mem["x"][nuv : nuv + nxv].reshape(-1, NX)
         x_last = np.asarray(self._step(xs[-1], guess[-1])[0]).ravel()
         x_shift = np.concatenate([xs[1:].ravel(), x_last])
         lam_u = mem["lam_x"][:nuv].reshape(-1, NU)
-        lam_x = np.concatenate([lam_u[1:].ravel(), lam_u[-1], np.zeros(mem["x"].size - nuv)])
-        lam_g = mem["lam_g"].reshape(-1, NX)
-        lam_g = np.concatenate([lam_g[1:].ravel(), lam_g[-1]])
-        return {"x0": np.concatenate([guess.ravel(), x_shift]), "lam_x0": lam_x, "lam_g0": lam_g}
+        lam_x = [lam_u[1:].ravel(), lam_u[-1], np.zeros(nxv)]
+        lam_g = [_shift(mem["lam_g"][:nxv], NX)]
+        if self._nr:
+            lam_g.append(_shift(mem["lam_g"][nxv : nxv + self._nr], NU))
+        primal = [guess.ravel(), x_shift]
+        if nbs:
+            # Slacks and bound-row multipliers are per step too: shift them the same way.
+            primal.append(_shift(mem["x"][nuv + nxv :], nbs))
+            lam_x.append(_shift(mem["lam_x"][nuv + nxv :], nbs))
+            rows = mem["lam_g"][nxv + self._nr :].reshape(2, -1)
+            lam_g += [_shift(rows[0], nbs), _shift(rows[1], nbs)]
+        return {
+            "x0": np.concatenate(primal),
+            "lam_x0": np.concatenate(lam_x),
+            "lam_g0": np.concatenate(lam_g),
+        }
 
     def _simulate(self, x0: np.ndarray, plan: np.ndarray) -> np.ndarray:
         xs, xk = [], x0

@@ -9,7 +9,7 @@ reference is laid out and how the yaw error is wrapped. ``docs/nmpc.md`` states 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import casadi as ca
@@ -23,6 +23,9 @@ if TYPE_CHECKING:
 
 # Tracked components of the state: [x y z vx vy vz phi theta psi]; body rates are unweighted.
 NREF = 9
+# State indices the optional bounds act on: roll and pitch; body rates p, q, r.
+TILT_STATES = (6, 7)
+RATE_STATES = (9, 10, 11)
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +44,13 @@ class TrackingOCP:
         u_hover: Hover wrench [m g, 0, 0, 0], (4,).
         u_min: Lower input bound, (4,).
         u_max: Upper input bound, (4,).
+        bounded_states: State indices bounded on x_1..x_N, e.g. (6, 7) for roll and pitch;
+            empty when no state bound is configured.
+        state_bound: Symmetric bound on each of ``bounded_states``, (nb,).
+        bound_penalty: L1 penalty per unit of violation (``NMPCConfig.state_bound_penalty``).
+        rotor_map: Inverse mixer, rotor thrusts = ``rotor_map @ u``, (4, 4), when input blocks
+            are limited to what the rotors can produce; None otherwise.
+        rotor_thrust_max: Largest thrust of one rotor, N.
     """
 
     horizon: int
@@ -53,6 +63,11 @@ class TrackingOCP:
     u_hover: np.ndarray
     u_min: np.ndarray
     u_max: np.ndarray
+    bounded_states: tuple[int, ...] = ()
+    state_bound: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    bound_penalty: float = 0.0
+    rotor_map: np.ndarray | None = None
+    rotor_thrust_max: float = 0.0
 
     @classmethod
     def from_config(cls, config: NMPCConfig, params: QuadParams) -> TrackingOCP:
@@ -60,6 +75,15 @@ class TrackingOCP:
         n, nc = config.horizon, config.control_horizon
         count = np.ones(nc)
         count[-1] = n - nc + 1
+        bounded: list[int] = []
+        limits: list[float] = []
+        for states, limit in (
+            (TILT_STATES, config.max_tilt_rad),
+            (RATE_STATES, config.max_body_rate_rad_s),
+        ):
+            if limit is not None:
+                bounded += states
+                limits += [limit] * len(states)
         return cls(
             horizon=n,
             control_horizon=nc,
@@ -71,6 +95,11 @@ class TrackingOCP:
             u_hover=params.hover_wrench,
             u_min=np.array(config.u_min, dtype=float),
             u_max=np.array(config.u_max, dtype=float),
+            bounded_states=tuple(bounded),
+            state_bound=np.array(limits, dtype=float),
+            bound_penalty=config.state_bound_penalty,
+            rotor_map=np.linalg.inv(params.mixer) if config.rotor_thrust_limits else None,
+            rotor_thrust_max=params.rotor_thrust_max_n,
         )
 
     def block_of_stage(self, k: int) -> int:
@@ -94,6 +123,21 @@ class TrackingOCP:
         """Sum over the N stage inputs of ``(u - u_h)^T R (u - u_h)``, plan shape (Nc, 4)."""
         du = plan - self.u_hover
         return float(np.sum(self.block_count[:, None] * self.r_diag * du * du))
+
+    @property
+    def bound_rows(self) -> int:
+        """Number of bounded scalars over the horizon: one per bounded state per x_1..x_N."""
+        return len(self.bounded_states) * self.horizon
+
+    def bound_limits(self) -> np.ndarray:
+        """The bound of each row of the stacked ``[x_k[bounded_states] for k = 1..N]``."""
+        return np.tile(self.state_bound, self.horizon)
+
+    def bound_violation(self, values: np.ndarray) -> float:
+        """L1 violation ``sum max(0, |c| - bound)`` of stacked bounded values (``bound_rows``)."""
+        if not self.bounded_states:
+            return 0.0
+        return float(np.sum(np.maximum(np.abs(values) - self.bound_limits(), 0.0)))
 
     def hover_plan(self) -> np.ndarray:
         """Every block at the hover wrench, shape (Nc, 4)."""

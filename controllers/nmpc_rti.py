@@ -2,23 +2,25 @@
 
 Per controller call (``docs/nmpc.md``, "RTI"):
 
-1. One compiled CasADi function maps (x0, U, reference) to the weighted state residuals ``r``
-   (9 per predicted step) and their Jacobian ``J`` with respect to the 20 x 4 input blocks.
-   The sensitivities are propagated forward through the horizon, ``S_{k+1} = A_k S_k + B_k E_k``,
-   in an MX graph that calls a small SX step function; MX keeps the block-lower-triangular
-   sparsity of ``S``. Results land in preallocated numpy arrays through ``Function.buffer()``
-   (no DM conversion).
+1. One compiled CasADi function (``nmpc_rti_functions``) maps (x0, U, reference) to the
+   weighted state residuals ``r`` (9 per predicted step), the bounded predicted states ``c``
+   (roll/pitch, optionally body rates) and their Jacobians ``J``, ``Jc`` with respect to the
+   20 x 4 input blocks.
 2. numpy condenses ``H = J^T J + diag(R count) + lm I`` and ``g = J^T r + R count (U - u_h)``;
    the input term is exact and diagonal because the input cost is quadratic.
-3. One dense 80-variable box QP in the step ``d`` (daqp), bounds ``u_min - U <= d <= u_max - U``;
-   ``U <- U + d``.
+3. One dense 80-variable QP in the step ``d`` (daqp): input bounds ``u_min - U <= d <= u_max - U``
+   as simple bounds and, with state bounds, the linearised bounds ``|c + Jc d| <= b`` as daqp
+   soft constraints, so a linearisation that is momentarily infeasible (measured tilt beyond the
+   bound) gives the least-violating step instead of a failed QP.
+4. Backtracking on the exact-penalty merit ``J + mu * sum max(0, |c| - b)``, the objective
+   IPOPT minimises too (with a cost-only rule near the bounds, see ``_line_search``);
+   ``U <- clip(U + alpha d)``.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import casadi as ca
 import daqp
 import numpy as np
 
@@ -26,67 +28,13 @@ from controllers.base import SolverStatus
 from controllers.model import NU, NX
 from controllers.nmpc_codegen import compiled
 from controllers.nmpc_problem import NREF, SolveResult, TrackingOCP, casadi_step
+from controllers.nmpc_rti_functions import BoundFunction, residual_jacobian_function
 from controllers.params import DragParams, QuadParams
 
 if TYPE_CHECKING:
     from controllers.nmpc import NMPCConfig
 
-
-def residual_jacobian_function(
-    ocp: TrackingOCP, step: ca.Function, *, with_jacobian: bool = True
-) -> ca.Function:
-    """MX function ``nmpc_rti(x0, U, ref) -> (r, J)``; J dense, rows = weighted residuals.
-
-    Args:
-        ocp: The OCP's numbers.
-        step: ``casadi_step`` output, (x, u) -> (x_next, A, B).
-        with_jacobian: False gives ``nmpc_rti_r(x0, U, ref) -> r`` alone, for the line search.
-
-    Returns:
-        Function with inputs x0 (12), U (4 x Nc), ref (9 x N+1) and outputs r (m), J (m x 4 Nc),
-        where m = 9 (N - 1), plus 9 if the terminal weight is positive.
-    """
-    n, nc = ocp.horizon, ocp.control_horizon
-    x0 = ca.MX.sym("x0", NX)
-    u = ca.MX.sym("U", NU, nc)
-    ref = ca.MX.sym("ref", NREF, n + 1)
-    xk, sens = x0, ca.MX(NX, NU * nc)
-    res, jac = [], []
-    for k in range(n):
-        j = ocp.block_of_stage(k)
-        if with_jacobian:
-            xk, a, b = step(xk, u[:, j])
-            placed = ca.horzcat(ca.MX(NX, NU * j), b, ca.MX(NX, NU * (nc - 1 - j)))
-            sens = ca.mtimes(a, sens) + placed
-        else:
-            xk = step(xk, u[:, j])
-        w = np.sqrt(ocp.stage_weight(k + 1)) * ocp.sqrt_q
-        if w.any():
-            w = ca.DM(w)
-            res.append(w * (xk[:NREF] - ref[:, k + 1]))
-            if with_jacobian:
-                jac.append(w * sens[:NREF, :])
-    inputs, names = [x0, u, ref], ["x0", "U", "ref"]
-    if not with_jacobian:
-        return ca.Function("nmpc_rti_r", inputs, [ca.vertcat(*res)], names, ["r"])
-    jac_out = ca.densify(ca.vertcat(*jac))
-    return ca.Function("nmpc_rti", inputs, [ca.vertcat(*res), jac_out], names, ["r", "J"])
-
-
-class _Bound:
-    """A (compiled) function wired to preallocated numpy arrays through ``Function.buffer()``."""
-
-    def __init__(self, fn: ca.Function, inputs: tuple[np.ndarray, ...], outputs: int) -> None:
-        self.fn = fn
-        self.out = [np.zeros(fn.nnz_out(i)) for i in range(outputs)]
-        if outputs > 1:
-            # CasADi stores J column-major: the same memory read row-major is J^T, (nv, m).
-            self.out[1] = np.zeros((fn.size2_out(1), fn.size1_out(1)))
-        self.buffer, self.trigger = fn.buffer()
-        for i, arr in enumerate(inputs):
-            self.buffer.set_arg(i, memoryview(arr))
-        for i, arr in enumerate(self.out):
-            self.buffer.set_res(i, memoryview(arr))
+_SOFT = 8  # daqp sense flag: the constraint may be violated (quadratic penalty) if it must
 
 
 class RTISolver:
@@ -97,7 +45,16 @@ class RTISolver:
     ) -> None:
         self._ocp = ocp
         self._config = config
-        nv = NU * ocp.control_horizon
+        nc = ocp.control_horizon
+        nv, nb = NU * nc, ocp.bound_rows
+        nr = 0 if ocp.rotor_map is None else nv
+        # daqp's A: rotor-thrust rows (constant, hard), then the state-bound rows (soft).
+        # Jc is written by the compiled function straight into its rows (no copy).
+        self._a = np.zeros((nr + nb, nv))
+        if nr:
+            self._a[:nr] = np.kron(np.eye(nc), ocp.rotor_map)
+        self._jc = self._a[nr:]
+        targets = {"Jc_T": self._jc} if nb else None
         self._x0, self._u = np.zeros(NX), np.zeros(nv)
         self._ref = np.zeros(NREF * (ocp.horizon + 1))
         args = (self._x0, self._u, self._ref)
@@ -115,14 +72,17 @@ class RTISolver:
             else:
                 origin = "interpreted"
             origins.append(origin)
-            bound.append(_Bound(fn, args, fn.n_out()))
+            bound.append(BoundFunction(fn, args, targets if fn.n_out() > 2 else None))
         self._jac, self._res = bound
         self.origin = "+".join(sorted(set(origins)))
         self._h = np.zeros((nv, nv))
         self._rc = np.tile(ocp.r_diag, ocp.control_horizon) * np.repeat(ocp.block_count, NU)
         self._h_diag = self._rc + config.lm_damping
-        self._a_empty = np.zeros((0, nv))
-        self._sense = np.zeros(nv, dtype=np.int32)
+        self._nb, self._limits, self._mu = nb, ocp.bound_limits(), ocp.bound_penalty
+        self._nr, self._rotor_max = nr, ocp.rotor_thrust_max
+        self._upper, self._lower = np.zeros(nv + nr + nb), np.zeros(nv + nr + nb)
+        self._sense = np.zeros(nv + nr + nb, dtype=np.int32)
+        self._sense[nv + nr :] = _SOFT
         self._u_min = np.tile(ocp.u_min, ocp.control_horizon)
         self._u_max = np.tile(ocp.u_max, ocp.control_horizon)
         self._u_hover = np.tile(ocp.u_hover, ocp.control_horizon)
@@ -152,7 +112,8 @@ class RTISolver:
 
         Returns:
             The new plan and diagnostics; ``usable`` is False when a QP failed or the model
-            produced non-finite numbers.
+            produced non-finite numbers. ``cost`` is the penalised objective (eq. 14's J when
+            the state bounds hold).
         """
         self._x0[:] = x0
         self._ref[:] = ref.ravel()
@@ -164,66 +125,125 @@ class RTISolver:
         for it in range(cfg.rti_cold_iterations if cold else cfg.rti_iterations):
             self._u[:] = plan
             self._jac.trigger()
-            r, jt = self._jac.out
-            if not (np.isfinite(r).all() and np.isfinite(jt).all()):
+            if not all(np.isfinite(v).all() for v in self._jac.out.values()):
                 return self._failed(guess, it, stats)
-            cost_lin = float(r @ r) + self._input_cost(plan) + cost0
-            step, g, flag, qp_iters = self._qp(plan, inject_failure)
+            at = self._evaluate(self._jac.out, plan, cost0)
+            step, g, flag, qp_iters = self._qp(plan, inject_failure, stats)
             stats["qp_iterations"] += qp_iters
             stats["qp_exitflag"] = float(flag)
             if flag < 0 or not np.isfinite(step).all():
                 return self._failed(guess, it + 1, stats)
-            plan, cost, backtracks = self._line_search(plan, step, cost_lin, cost0, 2.0 * g @ step)
+            plan, cost, backtracks = self._line_search(plan, step, at, cost0, 2.0 * g @ step)
             stats["ls_backtracks"] += backtracks
             if float(np.max(np.abs(step))) < cfg.rti_step_tol:
                 break
+        if self._nb:
+            self._u[:] = plan  # the line search may have kept an earlier trial
+            self._res.trigger()
+            stats["bound_violation"] = self._evaluate(self._res.out, plan, cost0)[2]
         plan = plan.reshape(self._ocp.control_horizon, NU)
         return SolveResult(plan, int(SolverStatus.OK), True, it + 1, cost, stats)
 
-    def _input_cost(self, plan: np.ndarray) -> float:
+    def _evaluate(
+        self, out: dict[str, np.ndarray], plan: np.ndarray, cost0: float
+    ) -> tuple[float, float, float]:
+        """Eq. (14)'s J, and the L1 sum and largest state-bound violation (0 without bounds)."""
+        r = out["r"]
         du = plan - self._u_hover
-        return float(du @ (self._rc * du))
+        cost = float(r @ r) + float(du @ (self._rc * du)) + cost0
+        if not self._nb:
+            return cost, 0.0, 0.0
+        excess = np.maximum(np.abs(out["c"]) - self._limits, 0.0)
+        return cost, float(excess.sum()), float(excess.max())
 
     def _qp(
-        self, plan: np.ndarray, inject_failure: bool
+        self, plan: np.ndarray, inject_failure: bool, stats: dict[str, float]
     ) -> tuple[np.ndarray, np.ndarray, int, int]:
-        r, jt = self._jac.out
+        r, jt = self._jac.out["r"], self._jac.out["J"]
         h = self._h
         np.matmul(jt, jt.T, out=h)
         h.flat[:: h.shape[0] + 1] += self._h_diag
         # Half the cost's gradient and Hessian: J^T r + Rc (U - u_h), J^T J + Rc.
         g = jt @ r + self._rc * (plan - self._u_hover)
-        lower, upper = self._u_min - plan, self._u_max - plan
+        nv = plan.size
+        lower, upper = self._lower, self._upper
+        np.subtract(self._u_min, plan, out=lower[:nv])
+        np.subtract(self._u_max, plan, out=upper[:nv])
+        nr = self._nr
+        if nr:
+            thrust = self._a[:nr] @ plan
+            np.subtract(self._rotor_max, thrust, out=upper[nv : nv + nr])
+            np.negative(thrust, out=lower[nv : nv + nr])
+        if self._nb:
+            c = self._jac.out["c"]
+            np.subtract(self._limits, c, out=upper[nv + nr :])
+            np.subtract(-self._limits, c, out=lower[nv + nr :])
         if inject_failure:
-            lower, upper = upper + 1.0, lower
+            lower, upper = lower.copy(), upper.copy()
+            lower[:nv], upper[:nv] = upper[:nv] + 1.0, lower[:nv].copy()
         step, _, flag, info = daqp.solve(
-            h, g, self._a_empty, upper, lower, self._sense, iter_limit=self._config.qp_iter_limit
+            h, g, self._a, upper, lower, self._sense, iter_limit=self._config.qp_iter_limit
         )
+        if self._nb and flag >= 0:
+            # QP multipliers are for half the cost; twice them is comparable to the penalty mu.
+            stats["bound_multiplier"] = 2.0 * float(np.max(np.abs(info["lam"][nv + nr :])))
         return np.asarray(step), g, int(flag), int(info["iterations"])
 
     def _line_search(
-        self, plan: np.ndarray, step: np.ndarray, cost_lin: float, cost0: float, slope: float
+        self,
+        plan: np.ndarray,
+        step: np.ndarray,
+        at: tuple[float, float, float],
+        cost0: float,
+        slope: float,
     ) -> tuple[np.ndarray, float, float]:
-        """Armijo backtracking on the true cost; the full step is nearly always taken.
+        """Backtracking on the penalised objective; the full step is nearly always taken.
 
-        Far from the optimum (the paper's 3 m initial step), a full Gauss-Newton step can
-        throw the prediction towards the Euler singularity at pitch pi/2; backtracking keeps
-        each iteration a descent step. Returns the plan, its exact cost and the backtracks.
+        Far from the optimum (the paper's 3 m initial step) a full Gauss-Newton step can
+        overshoot the nonlinear prediction; backtracking keeps each iteration a descent step.
+        A trial is accepted if it satisfies Armijo on the merit ``J + mu * L1 violation``, or,
+        when the current plan is within ``ls_bound_tol`` of the bounds, if it decreases J
+        (Armijo) and stays within ``ls_bound_tol``: an L1 merit alone rejects full steps near
+        active bounds because of their curvature (Maratos effect), and the next QP corrects
+        the small violation. Returns the plan, its merit and the number of backtracks.
+
+        Args:
+            plan: Current input blocks, flat.
+            step: QP step.
+            at: ``_evaluate`` at ``plan``: (J, L1 violation, largest violation).
+            cost0: The constant k = 0 state term.
+            slope: Directional derivative of J along ``step`` (twice the QP's ``g @ step``).
         """
         cfg = self._config
+        cost_at, viol_at, worst_at = at
+        merit_at = cost_at + self._mu * viol_at
+        merit_slope = slope
+        if self._nb:
+            # Upper bound on the L1 term's directional derivative (convex along the step).
+            lin = self._jac.out["c"] + self._jc @ step
+            excess = np.maximum(np.abs(lin) - self._limits, 0.0).sum()
+            merit_slope = min(slope + self._mu * (float(excess) - viol_at), 0.0)
+        by_cost = slope < 0.0 and worst_at <= cfg.ls_bound_tol
         alpha = 1.0
-        best = (plan, cost_lin)
+        best = (plan, merit_at)
         for backtracks in range(cfg.ls_max_backtracks + 1):
             # daqp meets bounds to its primal tolerance (1e-6); clip so commands are exact.
             trial = np.clip(plan + alpha * step, self._u_min, self._u_max)
             self._u[:] = trial
             self._res.trigger()
-            r = self._res.out[0]
-            cost = float(r @ r) + self._input_cost(trial) + cost0
-            if np.isfinite(cost) and cost <= cost_lin + cfg.ls_armijo * alpha * slope:
-                return trial, cost, float(backtracks)
-            if np.isfinite(cost) and cost < best[1]:
-                best = (trial, cost)
+            cost, viol, worst = self._evaluate(self._res.out, trial, cost0)
+            merit = cost + self._mu * viol
+            if np.isfinite(merit) and (
+                merit <= merit_at + cfg.ls_armijo * alpha * merit_slope
+                or (
+                    by_cost
+                    and worst <= cfg.ls_bound_tol
+                    and cost <= cost_at + cfg.ls_armijo * alpha * slope
+                )
+            ):
+                return trial, merit, float(backtracks)
+            if np.isfinite(merit) and merit < best[1]:
+                best = (trial, merit)
             alpha *= 0.5
         return best[0], best[1], float(cfg.ls_max_backtracks + 1)
 
