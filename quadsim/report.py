@@ -47,7 +47,7 @@ def _columns(doc: Mapping[str, Any], study: str | None) -> list[tuple[str, Any]]
     """(header, source) pairs: each controller, then the paper's value for its kind."""
     paper = paper_values(study)
     cols: list[tuple[str, Any]] = [(name, entry) for name, entry in doc["controllers"].items()]
-    for name, entry in doc["controllers"].items():
+    for entry in doc["controllers"].values():
         column = entry.get("paper_column")
         if column in paper:
             cols.append((f"paper {column.upper()}", {"metrics": paper[column], "paper": True}))
