@@ -21,7 +21,9 @@ from controllers.base import Command, CommandKind, SolverStatus, State, Trajecto
 from controllers.nmpc_problem import SolveResult, TrackingOCP, reference_matrix, shift_plan
 from controllers.params import PAPER_THRUST_MAX_N, DragParams, QuadParams
 
-# Default roll/pitch bound, rad: see docs/nmpc.md ("State bounds") for the measurements.
+# Default roll/pitch bound, rad: the tilt at which holding altitude takes 90 % of full thrust,
+# acos(m g / (0.9 F_max)) = 0.597 rad, rounded; docs/nmpc.md ("State bounds") has why and the
+# measurements.
 MAX_TILT_RAD = 0.6
 
 
@@ -106,7 +108,7 @@ class NMPCConfig:
     terminal_weight: float = 0.0
     max_tilt_rad: float | None = MAX_TILT_RAD
     max_body_rate_rad_s: float | None = None
-    rotor_thrust_limits: bool = False
+    rotor_thrust_limits: bool = True
     state_bound_penalty: float = 1e4
     solver: NMPCSolver = NMPCSolver.RTI
     rti_iterations: int = 1

@@ -1,10 +1,12 @@
 """NMPC benchmark: closed-loop runs per solver mode, timing distributions and tracking error.
 
-Each mode flies the same trajectory from the paper's x0 = 0 on a plant stepped at 1 ms with the
-controller every 10 plant steps (zero-order hold). Timed: every controller call as seen from
-Python (reference sampling, solve, fallback logic), every plant advance, and the whole run.
-ISE is the integral of ||p_ref - p||^2 (m^2 s) by the rectangle rule at the control period.
-Timing is not a test; this module is what ``quadsim bench`` runs (``docs/nmpc.md``).
+Each mode flies the same trajectory from the paper's x0 = 0 through the shared closed loop
+(``quadsim.sim.simulate``: plant stepped at ts / substeps, controller every control period,
+zero-order hold, the divergence guard), so the numbers are those ``quadsim scenario`` gives.
+Timed: every controller call as seen from Python (the log's ``solve_ms``: reference sampling,
+solve, fallback logic), every plant advance, and the whole run. ISE and the other metrics are
+``quadsim.metrics.compute_metrics`` of the log (trapezoidal rule). Timing is not a test; this
+module is what ``quadsim bench`` runs (``docs/nmpc.md``).
 """
 
 from __future__ import annotations
@@ -12,15 +14,18 @@ from __future__ import annotations
 import importlib
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import SolverStatus, State, Trajectory
+from controllers.base import Command, SolverStatus, State, Trajectory
 from controllers.nmpc import NMPC, NMPCConfig
 from quadsim.analytic_plant import AnalyticPlant
 from quadsim.errors import ScenarioError
+from quadsim.log import Log
+from quadsim.metrics import RunMetrics, compute_metrics, position_error
 from quadsim.plant import PlantOptions
+from quadsim.sim import LoopSettings, simulate
 from quadsim.trajectories import TRAJECTORIES
 
 PLANTS = ("analytic", "mujoco")
@@ -28,44 +33,102 @@ PLANTS = ("analytic", "mujoco")
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ModeRun:
-    """Per-step records of one closed-loop run.
+    """One closed-loop run of one solver mode: the shared loop's log plus bench timings.
 
     Attributes:
         mode: Solver mode (``rti`` or ``ipopt``).
-        call_ms: Controller call time, ms, (n,).
-        plant_ms: Plant advance time per control period (10 physics steps), ms, (n,).
-        iterations: Solver iterations, (n,).
-        status: ``SolverStatus`` codes, (n,).
-        fallback: Whether the controller fell back, (n,) bool.
-        saturated: Whether the allocation clipped any rotor, (n,) bool.
-        pos_err_m: ``p_ref - p``, (n, 3).
-        command: Wrench commands, (n, 4).
+        log: The run's ``Log`` (truncated if the divergence guard stopped it).
+        metrics: ``compute_metrics`` of the log.
+        plant_ms: Plant advance time per control period (``substeps`` physics steps), ms.
+        fallback: Whether the controller fell back, per call, bool.
         wall_s: Whole-run wall time, s.
         build_s: Controller construction time (includes compiling or loading code), s.
         code_origin: How the solver's code was obtained (cache, compiled, interpreted).
-        max_tilt_rad: Largest |roll| or |pitch| flown.
     """
 
     mode: str
-    call_ms: np.ndarray
+    log: Log
+    metrics: RunMetrics
     plant_ms: np.ndarray
-    iterations: np.ndarray
-    status: np.ndarray
     fallback: np.ndarray
-    saturated: np.ndarray
-    pos_err_m: np.ndarray
-    command: np.ndarray
     wall_s: float
     build_s: float
     code_origin: str
-    max_tilt_rad: float
-    control_dt_s: float = 0.01
-    extras: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def call_ms(self) -> np.ndarray:
+        """Controller call time per step, ms."""
+        return self.log.solve_ms
+
+    @property
+    def iterations(self) -> np.ndarray:
+        """Solver iterations per step."""
+        return self.log.solver_iterations
+
+    @property
+    def status(self) -> np.ndarray:
+        """``SolverStatus`` code per step."""
+        return self.log.solver_status
+
+    @property
+    def saturated(self) -> np.ndarray:
+        """Whether the allocation clipped any rotor, per step."""
+        return self.log.saturated.any(axis=1)
+
+    @property
+    def pos_err_m(self) -> np.ndarray:
+        """``p_ref - p`` per step, (n, 3)."""
+        return position_error(self.log)
+
+    @property
+    def command(self) -> np.ndarray:
+        """Wrench commands per step, (n, 4)."""
+        return self.log.command
 
     @property
     def ise_m2s(self) -> float:
-        """Integral of the squared position error, rectangle rule."""
-        return float(np.sum(self.pos_err_m**2) * self.control_dt_s)
+        """Integral of the squared position error (``quadsim.metrics.ise``), m^2 s."""
+        return self.metrics.ise
+
+    @property
+    def max_tilt_rad(self) -> float:
+        """Largest |roll| or |pitch| flown."""
+        return float(np.max(np.abs(self.log.x[:, 6:8]), initial=0.0))
+
+
+class _TimedPlant:
+    """Delegates to a plant and times each ``advance`` (the physics of one control period)."""
+
+    def __init__(self, plant: object) -> None:
+        self._plant = plant
+        self.advance_ms: list[float] = []
+
+    def advance(self, substeps: int) -> State:
+        started = time.perf_counter()
+        x = self._plant.advance(substeps)
+        self.advance_ms.append(1e3 * (time.perf_counter() - started))
+        return x
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._plant, name)
+
+
+class _FallbackRecorder:
+    """Delegates to the NMPC and records each call's ``fallback`` flag (not in the log)."""
+
+    def __init__(self, ctrl: NMPC) -> None:
+        self._ctrl = ctrl
+        self.name = ctrl.name
+        self.fallback: list[bool] = []
+
+    def reset(self, x0: State) -> None:
+        self.fallback.clear()
+        self._ctrl.reset(x0)
+
+    def __call__(self, t_s: float, x: State, ref: Trajectory) -> Command:
+        cmd = self._ctrl(t_s, x, ref)
+        self.fallback.append(bool(cmd.info.get("fallback", 0.0)))
+        return cmd
 
 
 def make_plant(kind: str, options: PlantOptions) -> object:
@@ -104,70 +167,39 @@ def run_mode(
     Args:
         mode: ``rti`` or ``ipopt`` (ignored when ``config`` is given).
         trajectory: Reference.
-        duration_s: Simulated time, s.
+        duration_s: Simulated time, s (the log has ``duration_s / ts + 1`` steps).
         plant_kind: ``analytic`` or ``mujoco``.
         config: Full controller configuration; default ``NMPCConfig(solver=mode)``.
         substeps: Plant steps per control period (plant step = ts_s / substeps).
         x0: Initial state; default the paper's x0 = 0.
 
     Returns:
-        Per-step records of the run.
+        The run's log, metrics and timings.
     """
     cfg = config or NMPCConfig(solver=mode)
     options = PlantOptions(dt_s=cfg.ts_s / substeps)
     t0 = time.perf_counter()
     ctrl = NMPC(cfg, options.params, options.drag)
     build_s = time.perf_counter() - t0
-    plant = make_plant(plant_kind, options)
+    plant = _TimedPlant(make_plant(plant_kind, options))
+    recorder = _FallbackRecorder(ctrl)
+    settings = LoopSettings(duration_s=duration_s, control_period_s=cfg.ts_s, substeps=substeps)
+    start = time.perf_counter()
     try:
-        rec = _closed_loop(ctrl, plant, trajectory, duration_s, substeps, x0 or State.zero())
+        log = simulate(recorder, plant, trajectory, x0 or State.zero(), settings)
     finally:
         plant.close()
+    wall_s = time.perf_counter() - start
     return ModeRun(
-        mode=mode, build_s=build_s, code_origin=ctrl.code_origin, control_dt_s=cfg.ts_s, **rec
+        mode=mode,
+        log=log,
+        metrics=compute_metrics(log, hover_wrench=options.params.hover_wrench),
+        plant_ms=np.array(plant.advance_ms),
+        fallback=np.array(recorder.fallback[: log.n], dtype=bool),
+        wall_s=wall_s,
+        build_s=build_s,
+        code_origin=ctrl.code_origin,
     )
-
-
-def _closed_loop(
-    ctrl: NMPC, plant: object, ref: Trajectory, duration_s: float, substeps: int, x0: State
-) -> dict:
-    n = int(round(duration_s / ctrl.config.ts_s))
-    clock = time.perf_counter
-    call_ms, plant_ms = np.zeros(n), np.zeros(n)
-    iters, status = np.zeros(n, dtype=int), np.zeros(n, dtype=int)
-    fallback, saturated = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    err, command = np.zeros((n, 3)), np.zeros((n, 4))
-    ref_pos = ref.sample(ctrl.config.ts_s * np.arange(n)).pos_w
-    start = clock()
-    plant.reset(x0)
-    ctrl.reset(x0)
-    max_tilt = 0.0
-    for k in range(n):
-        x = plant.measure()
-        err[k] = ref_pos[k] - x.pos_w
-        max_tilt = max(max_tilt, float(np.max(np.abs(x.euler_rad[:2]))))
-        a = clock()
-        cmd = ctrl(k * ctrl.config.ts_s, x, ref)
-        b = clock()
-        command[k] = cmd.values
-        act = plant.apply(cmd)
-        plant.advance(substeps)
-        c = clock()
-        call_ms[k], plant_ms[k] = 1e3 * (b - a), 1e3 * (c - b)
-        iters[k], status[k] = int(cmd.info["iterations"]), int(cmd.info["status"])
-        fallback[k], saturated[k] = bool(cmd.info["fallback"]), bool(np.any(act.saturated))
-    return {
-        "call_ms": call_ms,
-        "plant_ms": plant_ms,
-        "iterations": iters,
-        "status": status,
-        "fallback": fallback,
-        "saturated": saturated,
-        "pos_err_m": err,
-        "command": command,
-        "wall_s": clock() - start,
-        "max_tilt_rad": max_tilt,
-    }
 
 
 def _dist(values: np.ndarray) -> dict[str, float]:
@@ -181,9 +213,10 @@ def _dist(values: np.ndarray) -> dict[str, float]:
 
 def summarize(run: ModeRun, duration_s: float) -> dict:
     """JSON-ready figures of one run."""
+    log = run.log
     return {
         "controller_call_ms": _dist(run.call_ms),
-        "plant_step_ms_per_control_period": _dist(run.plant_ms),
+        "plant_step_ms_per_control_period": _dist(run.plant_ms if run.plant_ms.size else [0.0]),
         "iterations": {"mean": float(run.iterations.mean()), "max": int(run.iterations.max())},
         "failed": int(np.sum(run.status == SolverStatus.FAILED)),
         "not_converged": int(np.sum(run.status == SolverStatus.NOT_CONVERGED)),
@@ -191,7 +224,12 @@ def summarize(run: ModeRun, duration_s: float) -> dict:
         "saturated_steps": int(run.saturated.sum()),
         "steps": int(run.call_ms.size),
         "ise_m2s": run.ise_m2s,
+        "itae_m_s2": run.metrics.itae,
+        "final_error_m": run.metrics.final_error_m,
         "max_tilt_rad": run.max_tilt_rad,
+        "max_body_rate_rad_s": float(np.max(np.abs(log.x[:, 9:12]), initial=0.0)),
+        "diverged_at_s": log.diverged_at_s,
+        "divergence_reason": log.divergence_reason,
         "real_time_factor": duration_s / run.wall_s,
         "wall_s": run.wall_s,
         "build_s": run.build_s,

@@ -28,6 +28,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--rti-iterations", type=int, default=None, help="override NMPCConfig.rti_iterations"
     )
+    p.add_argument(
+        "--max-tilt",
+        default=None,
+        help="override NMPCConfig.max_tilt_rad (rad, or 'none' for no roll/pitch bound)",
+    )
+    p.add_argument(
+        "--rotor-limits",
+        choices=("on", "off"),
+        default=None,
+        help="override NMPCConfig.rotor_thrust_limits",
+    )
     p.add_argument("--json", type=Path, default=None, help="also write the results here")
     p.set_defaults(func=run)
 
@@ -41,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     if args.duration <= 0.0:
         raise ScenarioError(f"--duration must be > 0, got {args.duration}")
     trajectories = [t.strip() for t in args.trajectory.split(",") if t.strip()]
-    overrides = {} if args.rti_iterations is None else {"rti_iterations": args.rti_iterations}
+    overrides = _overrides(args)
     result = bench(
         modes,
         trajectories,
@@ -62,12 +73,30 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _overrides(args: argparse.Namespace) -> dict:
+    overrides: dict = {}
+    if args.rti_iterations is not None:
+        overrides["rti_iterations"] = args.rti_iterations
+    if args.max_tilt is not None:
+        if args.max_tilt.lower() == "none":
+            overrides["max_tilt_rad"] = None
+        else:
+            try:
+                overrides["max_tilt_rad"] = float(args.max_tilt)
+            except ValueError as exc:
+                raise ScenarioError(f"--max-tilt: '{args.max_tilt}' is not a number") from exc
+    if args.rotor_limits is not None:
+        overrides["rotor_thrust_limits"] = args.rotor_limits == "on"
+    return overrides
+
+
 def format_table(result: dict) -> str:
     """Human-readable summary of ``bench`` output."""
     lines = [f"plant={result['plant']} duration={result['duration_s']} s"]
     head = (
         f"{'trajectory':<10} {'mode':<6} {'med ms':>7} {'p95':>7} {'p99':>7} {'max':>7} "
-        f"{'iter':>5} {'fail':>4} {'nconv':>5} {'plant ms':>8} {'RTF':>6} {'ISE m2s':>10}"
+        f"{'iter':>5} {'fail':>4} {'nconv':>5} {'plant ms':>8} {'RTF':>6} {'ISE m2s':>10} "
+        f"{'tilt':>5}"
     )
     lines.append(head)
     for name, per_mode in result["trajectories"].items():
@@ -79,8 +108,13 @@ def format_table(result: dict) -> str:
                 f"{name:<10} {mode:<6} {c['median']:7.3f} {c['p95']:7.3f} {c['p99']:7.3f} "
                 f"{c['max']:7.2f} {s['iterations']['mean']:5.2f} {s['failed']:4d} "
                 f"{s['not_converged']:5d} {s['plant_step_ms_per_control_period']['median']:8.3f} "
-                f"{s['real_time_factor']:6.2f} {s['ise_m2s']:10.5f}"
+                f"{s['real_time_factor']:6.2f} {s['ise_m2s']:10.5f} {s['max_tilt_rad']:5.3f}"
             )
+            if s.get("diverged_at_s") is not None:
+                lines.append(
+                    f"{'':<10} {mode:<6} stopped at {s['diverged_at_s']:.2f} s: "
+                    f"{s['divergence_reason']}"
+                )
         if "ise_rel_diff_rti_vs_ipopt" in per_mode:
             lines.append(
                 f"{name:<10} ISE rti vs ipopt: {100 * per_mode['ise_rel_diff_rti_vs_ipopt']:+.3f} %"

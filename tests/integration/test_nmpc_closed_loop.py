@@ -1,7 +1,8 @@
 """NMPC in closed loop on the analytic plant (1 ms RK4, controller every 10 ms, ZOH).
 
-Thresholds are measured values with margin; the measured value sits beside each one. Timing is
-not tested here (``quadsim bench`` measures it).
+Runs go through ``quadsim.bench.run_mode``, i.e. the shared ``quadsim.sim.simulate`` loop, and
+ISE is ``quadsim.metrics`` (trapezoidal). Thresholds are measured values with margin; the
+measured value sits beside each one. Timing is not tested here (``quadsim bench`` measures it).
 """
 
 from __future__ import annotations
@@ -13,12 +14,14 @@ import pytest
 
 from controllers.base import SolverStatus, State
 from controllers.nmpc import NMPCConfig
-from quadsim.bench import run_mode
+from quadsim.bench import make_trajectory, run_mode
 from quadsim.cli import main
 from quadsim.trajectories.helix import Helix
 from quadsim.trajectories.setpoint import Hover
 
 pytestmark = pytest.mark.nmpc
+
+LISSAJOUS_2S_ISE = 5.2173900720e-05  # measured, rti, 2 s, with and without the bounds
 
 
 def _on_helix() -> State:
@@ -41,7 +44,7 @@ def test_nmpc_holds_hover():
 def test_nmpc_settles_on_an_offset_hover_point():
     x0 = State.from_vector(np.r_[0.0, 0.0, 1.0, np.zeros(9)])
     run = run_mode("rti", Hover(position_w=(0.5, -0.3, 1.2)), 4.0, x0=x0)
-    assert _err_norm(run)[-1] < 0.03  # measured 0.0161 m after 4 s
+    assert _err_norm(run)[-1] < 0.03  # measured 0.0089 m after 4 s
 
 
 def test_nmpc_tracks_a_helical_segment_from_on_the_reference():
@@ -54,10 +57,14 @@ def test_nmpc_tracks_a_helical_segment_from_on_the_reference():
 
 
 def test_nmpc_recovers_from_the_papers_helical_start():
-    # x0 = 0 with the reference 3 m away: the transient nears pitch pi/2 (docs/nmpc.md).
+    # x0 = 0 with the reference 3 m away. Without the tilt bound and rotor limits the RTI
+    # flipped over here (pitch 2.25 rad, ISE 55.2 m^2 s); now the tilt stays at the bound.
     run = run_mode("rti", Helix(), 10.0)
-    assert _err_norm(run)[-1] < 0.02  # measured 0.0045 m at 10 s
-    assert run.ise_m2s < 80.0  # measured 55.2 m^2 s (IPOPT: 26.6; see docs/nmpc.md)
+    assert not run.log.diverged
+    assert _err_norm(run)[-1] < 0.02  # measured 0.0144 m at 10 s (the helix's tracking lag)
+    assert run.ise_m2s < 7.0  # measured 5.808 m^2 s (IPOPT 80 s: see docs/nmpc.md)
+    assert run.max_tilt_rad < NMPCConfig().max_tilt_rad + 1e-5  # measured 0.6000001 rad
+    assert run.max_tilt_rad > 0.59  # the bound is what limits the transient
     assert not run.fallback.any()
 
 
@@ -66,7 +73,20 @@ def test_commands_stay_within_bounds_in_closed_loop():
     run = run_mode("rti", Helix(), 3.0, config=cfg)
     assert np.all(run.command >= np.array(cfg.u_min))
     assert np.all(run.command <= np.array(cfg.u_max))
-    assert run.saturated.any()  # the 3 m step saturates the rotors; reported, not hidden
+    # Rotor-thrust limits: the plan is always a wrench the rotors can give, so the 3 m step
+    # no longer saturates the allocation (measured 0 clipped steps; 509 of 8000 over 80 s
+    # without the limits).
+    assert not run.saturated.any()
+    assert np.max(run.command[:, 0]) == pytest.approx(cfg.u_max[0])  # full thrust is used
+
+
+@pytest.mark.parametrize("tilt", [None, 0.6])
+def test_unbounded_and_bounded_runs_differ_only_when_the_bound_is_reached(tilt):
+    # The Lissajous starts at the vehicle and never tilts past 0.036 rad: the bound is inactive
+    # and the run is the same (measured: bit-identical ISE, with or without rotor limits too).
+    run = run_mode("rti", make_trajectory("lissajous"), 2.0, config=NMPCConfig(max_tilt_rad=tilt))
+    assert run.ise_m2s == pytest.approx(LISSAJOUS_2S_ISE, rel=1e-6)
+    assert run.max_tilt_rad < 0.05
 
 
 def test_forced_failures_are_counted_and_the_run_completes():
@@ -74,7 +94,7 @@ def test_forced_failures_are_counted_and_the_run_completes():
     run = run_mode("rti", Helix(), 3.0, config=cfg, x0=_on_helix())
     assert int(np.sum(run.status == SolverStatus.FAILED)) == 5
     assert int(run.fallback.sum()) == 5
-    assert run.status.size == 300
+    assert run.status.size == 301  # 3 s at 10 ms, both ends logged
     assert np.max(_err_norm(run)) < 0.03  # measured 0.0187 m: 50 ms on the shifted plan
 
 
@@ -91,7 +111,17 @@ def test_rti_and_ipopt_agree_on_a_helical_segment():
     slow = run_mode("ipopt", Helix(), 3.0, x0=_on_helix())
     assert np.all(slow.status == SolverStatus.OK)
     rel = abs(fast.ise_m2s - slow.ise_m2s) / slow.ise_m2s
-    assert rel < 1e-4  # measured 2.5e-8 (ISE 6.0876e-4 m^2 s both)
+    assert rel < 1e-4  # measured 6.1e-6 (ISE 6.0973e-4 m^2 s)
+
+
+def test_rti_and_ipopt_agree_from_the_papers_helical_start():
+    # The 3 m step with the tilt bound active for most of the first second (IPOPT ~8 s here).
+    fast = run_mode("rti", Helix(), 1.0)
+    slow = run_mode("ipopt", Helix(), 1.0)
+    assert np.all(slow.status == SolverStatus.OK) and not fast.fallback.any()
+    rel = abs(fast.ise_m2s - slow.ise_m2s) / slow.ise_m2s
+    assert rel < 1e-3  # measured 1.1e-4 (5.5390 vs 5.5396 m^2 s); target 0.5 % over 80 s
+    assert max(fast.max_tilt_rad, slow.max_tilt_rad) < 0.6 + 1e-5  # measured 0.6000001
 
 
 def test_bench_command_writes_json(tmp_path, capsys):
@@ -101,7 +131,8 @@ def test_bench_command_writes_json(tmp_path, capsys):
     data = json.loads(out.read_text())
     rti = data["trajectories"]["helix"]["rti"]
     assert set(rti["controller_call_ms"]) == {"median", "p95", "p99", "max"}
-    assert rti["steps"] == 30 and rti["failed"] == 0
+    assert rti["steps"] == 31 and rti["failed"] == 0  # 0.3 s at 10 ms, both ends logged
+    assert rti["diverged_at_s"] is None and rti["max_tilt_rad"] <= 0.6 + 1e-5
     assert "helix" in capsys.readouterr().out
 
 

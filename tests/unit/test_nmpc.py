@@ -32,6 +32,15 @@ def ipopt() -> NMPC:
     return NMPC(NMPCConfig(solver="ipopt"))
 
 
+# The OCP as it was before state bounds and rotor limits (Table II's box only).
+UNBOUNDED = {"max_tilt_rad": None, "rotor_thrust_limits": False}
+
+
+@pytest.fixture(scope="module")
+def unbounded() -> dict[str, NMPC]:
+    return {solver: NMPC(NMPCConfig(solver=solver, **UNBOUNDED)) for solver in ("rti", "ipopt")}
+
+
 def _step_problem() -> tuple[np.ndarray, np.ndarray]:
     """The paper's helical start: vehicle at the origin, reference 3 m away."""
     s = Helix().sample(0.01 * np.arange(51))
@@ -45,6 +54,8 @@ def test_config_defaults_are_table_ii_with_tz_sign_fixed():
     assert (cfg.ts_s, cfg.horizon, cfg.control_horizon) == (0.01, 50, 20)
     assert cfg.u_min == (0.0, -2.0, -2.0, -1.0) and cfg.u_max == (20.93, 2.0, 2.0, 1.0)
     assert cfg.solver == "rti"
+    assert cfg.max_tilt_rad == 0.6 and cfg.max_body_rate_rad_s is None
+    assert cfg.rotor_thrust_limits
 
 
 @pytest.mark.parametrize(
@@ -54,6 +65,9 @@ def test_config_defaults_are_table_ii_with_tz_sign_fixed():
         ({"control_horizon": 60}, "control_horizon"),
         ({"u_min": (0.0, 3.0, -2.0, -1.0)}, "u_min"),
         ({"solver": "mpc"}, "mpc"),
+        ({"max_tilt_rad": 0.0}, "max_tilt_rad"),
+        ({"max_body_rate_rad_s": -1.0}, "max_body_rate_rad_s"),
+        ({"state_bound_penalty": 0.0}, "state_bound_penalty"),
     ],
 )
 def test_config_rejects_bad_values(kwargs, match):
@@ -85,23 +99,40 @@ def test_rti_jacobian_matches_finite_differences(rti):
     plan = rti.ocp.hover_plan() + np.random.default_rng(0).normal(0.0, 0.05, (20, 4))
     solver._x0[:], solver._ref[:] = x0, ref.ravel()
 
-    def residual(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(u: np.ndarray) -> tuple[np.ndarray, ...]:
         solver._u[:] = u.ravel()
         solver._jac.trigger()
-        return solver._jac.out[0].copy(), solver._jac.out[1].T.copy()
+        out = solver._jac.out
+        # J lands transposed; Jc lands as itself (see nmpc_rti_functions).
+        return out["r"].copy(), out["J"].T.copy(), out["c"].copy(), out["Jc_T"].copy()
 
-    r, jac = residual(plan)
+    r, jac, c, jac_c = evaluate(plan)
     for i in (0, 7, 41, 79):  # first block, mid block, held last block
         bumped = plan.ravel().copy()
         bumped[i] += 1e-6
-        fd = (residual(bumped)[0] - r) / 1e-6
-        assert np.max(np.abs(fd - jac[:, i])) < 1e-6 * max(1.0, np.max(np.abs(jac[:, i])))
-    # The residual is the weighted prediction error of the model's own RK4 step.
+        r_b, _, c_b, _ = evaluate(bumped)
+        for base, new, col in ((r, r_b, jac[:, i]), (c, c_b, jac_c[:, i])):
+            fd = (new - base) / 1e-6
+            assert np.max(np.abs(fd - col)) < 1e-6 * max(1.0, np.max(np.abs(col)))
+    # The residual is the weighted prediction error of the model's own RK4 step, and c the
+    # predicted roll and pitch of x_1..x_N.
     step = casadi_rk4_function(0.01, params=rti.params, drag=rti.drag)
     xk = x0
-    for k in range(1, 3):
-        xk = np.asarray(step(xk, plan[k - 1])).ravel()
-        assert r[9 * (k - 1) : 9 * k] == pytest.approx(rti.ocp.sqrt_q * (xk[:9] - ref[k]))
+    for k in range(1, 51):
+        xk = np.asarray(step(xk, plan[min(k - 1, 19)])).ravel()
+        if k < 3:
+            assert r[9 * (k - 1) : 9 * k] == pytest.approx(rti.ocp.sqrt_q * (xk[:9] - ref[k]))
+    assert c[-2:] == pytest.approx(xk[6:8], abs=1e-12)
+    assert c.size == 100
+
+
+def _predicted_tilt(ctrl: NMPC, x0: np.ndarray, plan: np.ndarray) -> float:
+    step = casadi_rk4_function(0.01, params=ctrl.params, drag=ctrl.drag)
+    xk, worst = x0, 0.0
+    for k in range(ctrl.ocp.horizon):
+        xk = np.asarray(step(xk, plan[ctrl.ocp.block_of_stage(k)])).ravel()
+        worst = max(worst, float(np.max(np.abs(xk[6:8]))))
+    return worst
 
 
 def test_rti_cold_start_converges_to_the_ipopt_optimum(rti, ipopt):
@@ -111,9 +142,81 @@ def test_rti_cold_start_converges_to_the_ipopt_optimum(rti, ipopt):
     ipopt._solver.reset()
     slow = ipopt._solver.solve(x0, ref, guess, cold=True)
     assert fast.status == slow.status == SolverStatus.OK
-    # measured: 6597.6321 both, relative gap 4e-10
-    assert fast.cost == pytest.approx(slow.cost, rel=1e-6)
-    assert np.max(np.abs(fast.plan - slow.plan)) < 1e-2  # measured 4e-4
+    # measured: 6739.1613 (RTI) vs 6739.1429 (IPOPT), 2.7e-6 relative: the RTI's daqp soft
+    # rows leave ~1e-6 rad of violation, charged at the L1 penalty (1e4 per rad).
+    assert fast.cost == pytest.approx(slow.cost, rel=2e-5)
+    assert np.max(np.abs(fast.plan - slow.plan)) < 1e-2  # measured 2.1e-4
+    for ctrl, result in ((rti, fast), (ipopt, slow)):
+        # The bound is active on this step; measured 0.6000007 (RTI), 0.6000000 (IPOPT).
+        assert 0.59 < _predicted_tilt(ctrl, x0, result.plan) < 0.6 + 1e-5
+
+
+def test_unbounded_cold_start_converges_to_the_ipopt_optimum(unbounded):
+    x0, ref = _step_problem()
+    fast, slow = unbounded["rti"], unbounded["ipopt"]
+    slow.reset(State.zero())
+    a = fast._solver.solve(x0, ref, fast.ocp.hover_plan(), cold=True)
+    b = slow._solver.solve(x0, ref, fast.ocp.hover_plan(), cold=True)
+    # measured: 6597.6321 both, relative gap 4e-10; pitch nears pi/2 without the bound
+    assert a.cost == pytest.approx(b.cost, rel=1e-6)
+    assert np.max(np.abs(a.plan - b.plan)) < 1e-2  # measured 4e-4
+    assert _predicted_tilt(fast, x0, a.plan) > 0.9  # measured 0.983 rad within 0.5 s
+
+
+def test_unbounded_config_reproduces_the_previous_controller_exactly(unbounded):
+    # Values from the implementation before state bounds (commit 2aa4320), same calls.
+    expected = {
+        "rti": (
+            [16.89568406268386, -0.9696721911198531, 2.0, -0.16527692992203946],
+            5785.565057349641,
+        ),
+        "ipopt": ([16.98300057034357, -1.2851920060155368, 2.0, -1.0], 5743.183325099622),
+    }
+    x = State.from_vector(np.r_[0.2, -0.1, 0.0, np.zeros(9)])
+    for solver, (values, cost) in expected.items():
+        ctrl = unbounded[solver]
+        ctrl.reset(x)
+        out = [ctrl(0.01 * k, x, Helix()) for k in range(3)][-1]
+        if solver == "rti":
+            assert list(out.values) == values and out.info["cost"] == cost  # bit for bit
+            assert ctrl._solver._a.shape == (0, 80)  # box QP: no general rows at all
+        else:  # IPOPT: same NLP; MUMPS may reorder, so to solver tolerance
+            assert out.values == pytest.approx(values, abs=1e-6)
+            assert out.info["cost"] == pytest.approx(cost, rel=1e-9)
+
+
+def test_soft_bounds_never_fail_on_a_state_already_beyond_them(rti, ipopt):
+    # Measured pitch 0.9 rad and still rotating outward at 3 rad/s: no plan keeps x_1..x_N
+    # within 0.6 rad (the first steps cannot be reached), so hard bounds would be infeasible.
+    x0 = np.r_[0.0, 0.0, 1.0, np.zeros(3), 0.2, 0.9, 0.0, 1.0, 3.0, 0.0]
+    s = Helix().sample(0.01 * np.arange(51))
+    ref = reference_matrix(s.pos_w, s.vel_w, s.yaw_rad, 0.0)
+    for solver, ctrl in (("rti", rti), ("ipopt", ipopt)):
+        ctrl._solver.reset()
+        guess = ctrl.ocp.hover_plan()
+        for cold in (True, False):
+            result = ctrl._solver.solve(x0, ref, guess, cold=cold)
+            assert result.status == SolverStatus.OK and result.usable, (solver, cold)
+            guess = result.plan
+        if solver == "rti":
+            assert result.extras["qp_exitflag"] >= 0  # 2: soft rows violated, not failed
+            assert result.extras["bound_violation"] > 0.1  # the violation is real
+        thrust = (np.linalg.inv(ctrl.params.mixer) @ result.plan.T).T
+        assert np.all(thrust > -1e-5) and np.all(thrust < ctrl.params.rotor_thrust_max_n + 1e-5)
+
+
+def test_body_rate_bound_is_respected_by_both_modes():
+    x0, ref = _step_problem()
+    for solver in ("rti", "ipopt"):
+        ctrl = NMPC(NMPCConfig(solver=solver, max_body_rate_rad_s=1.0, rti_cold_iterations=100))
+        result = ctrl._solver.solve(x0, ref, ctrl.ocp.hover_plan(), cold=True)
+        assert result.status == SolverStatus.OK
+        step = casadi_rk4_function(0.01, params=ctrl.params, drag=ctrl.drag)
+        xk, worst = x0, 0.0
+        for k in range(50):
+            xk = np.asarray(step(xk, result.plan[min(k, 19)])).ravel()
+            worst = max(worst, float(np.max(np.abs(xk[9:12]))))
+        assert 0.9 < worst < 1.0 + 1e-4, solver  # measured 1.00003 (RTI), 1.0000000 (IPOPT)
 
 
 @pytest.mark.parametrize("mode", ["rti", "ipopt"])
@@ -123,14 +226,19 @@ def test_commands_stay_within_bounds_on_the_3m_step(mode, rti, ipopt):
     ctrl.reset(State.zero())
     x0, _ = _step_problem()
     ref = Helix()
+    to_rotors = np.linalg.inv(ctrl.params.mixer)
     for k in range(5):
         cmd = ctrl(0.01 * k, State.from_vector(x0), ref)
         assert cmd.kind is CommandKind.WRENCH
         assert np.all(cmd.values >= np.array(cfg.u_min)) and np.all(cmd.values <= cfg.u_max)
         assert np.all(ctrl.plan >= np.array(cfg.u_min)) and np.all(ctrl.plan <= cfg.u_max)
+        # Every block is a wrench the rotors can give (daqp / IPOPT tolerance 1e-6).
+        thrust = ctrl.plan @ to_rotors.T
+        assert np.all(thrust > -1e-5) and np.all(thrust < ctrl.params.rotor_thrust_max_n + 1e-5)
+        assert _predicted_tilt(ctrl, x0, ctrl.plan) < cfg.max_tilt_rad + 1e-4
         assert cmd.info["status"] == SolverStatus.OK
         assert {"iterations", "cost", "fallback"} <= set(cmd.info)
-    assert np.any(np.isclose(ctrl.plan, cfg.u_max)), "bounds were expected to be active"
+    assert np.any(np.isclose(thrust, ctrl.params.rotor_thrust_max_n, atol=1e-4))
 
 
 def test_injected_failure_falls_back_to_the_shifted_plan_and_counts():
