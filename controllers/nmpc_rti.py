@@ -21,7 +21,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import daqp
 import numpy as np
 
 from controllers.base import SolverStatus
@@ -29,12 +28,13 @@ from controllers.model import NU, NX
 from controllers.nmpc_codegen import compiled
 from controllers.nmpc_problem import NREF, SolveResult, TrackingOCP, casadi_step
 from controllers.nmpc_rti_functions import BoundFunction, residual_jacobian_function
+from controllers.nmpc_rti_qp import ScreenedQP
 from controllers.params import DragParams, QuadParams
 
 if TYPE_CHECKING:
     from controllers.nmpc import NMPCConfig
 
-_SOFT = 8  # daqp sense flag: the constraint may be violated (quadratic penalty) if it must
+_SCREEN_FRACTION = 0.1
 
 
 class RTISolver:
@@ -80,9 +80,14 @@ class RTISolver:
         self._h_diag = self._rc + config.lm_damping
         self._nb, self._limits, self._mu = nb, ocp.bound_limits(), ocp.bound_penalty
         self._nr, self._rotor_max = nr, ocp.rotor_thrust_max
-        self._upper, self._lower = np.zeros(nv + nr + nb), np.zeros(nv + nr + nb)
-        self._sense = np.zeros(nv + nr + nb, dtype=np.int32)
-        self._sense[nv + nr :] = _SOFT
+        self._row_lo, self._row_hi = np.zeros(nr + nb), np.zeros(nr + nb)
+        # Rows nearer than 10 % of their range to a bound enter the QP from the start; others
+        # only if the step would violate them (nmpc_rti_qp): none in steady tracking.
+        margin = np.concatenate(
+            [np.full(nr, _SCREEN_FRACTION * ocp.rotor_thrust_max), _SCREEN_FRACTION * self._limits]
+        )
+        soft = np.arange(nr + nb) >= nr
+        self._qp_solver = ScreenedQP(self._a, soft, margin, config.qp_iter_limit)
         self._u_min = np.tile(ocp.u_min, ocp.control_horizon)
         self._u_max = np.tile(ocp.u_max, ocp.control_horizon)
         self._u_hover = np.tile(ocp.u_hover, ocp.control_horizon)
@@ -165,29 +170,27 @@ class RTISolver:
         h.flat[:: h.shape[0] + 1] += self._h_diag
         # Half the cost's gradient and Hessian: J^T r + Rc (U - u_h), J^T J + Rc.
         g = jt @ r + self._rc * (plan - self._u_hover)
-        nv = plan.size
-        lower, upper = self._lower, self._upper
-        np.subtract(self._u_min, plan, out=lower[:nv])
-        np.subtract(self._u_max, plan, out=upper[:nv])
+        lower, upper = self._u_min - plan, self._u_max - plan
+        if inject_failure:
+            lower, upper = upper + 1.0, lower
+        row_lo, row_hi = self._row_lo, self._row_hi
         nr = self._nr
         if nr:
             thrust = self._a[:nr] @ plan
-            np.subtract(self._rotor_max, thrust, out=upper[nv : nv + nr])
-            np.negative(thrust, out=lower[nv : nv + nr])
+            np.subtract(self._rotor_max, thrust, out=row_hi[:nr])
+            np.negative(thrust, out=row_lo[:nr])
         if self._nb:
             c = self._jac.out["c"]
-            np.subtract(self._limits, c, out=upper[nv + nr :])
-            np.subtract(-self._limits, c, out=lower[nv + nr :])
-        if inject_failure:
-            lower, upper = lower.copy(), upper.copy()
-            lower[:nv], upper[:nv] = upper[:nv] + 1.0, lower[:nv].copy()
-        step, _, flag, info = daqp.solve(
-            h, g, self._a, upper, lower, self._sense, iter_limit=self._config.qp_iter_limit
-        )
+            np.subtract(self._limits, c, out=row_hi[nr:])
+            np.subtract(-self._limits, c, out=row_lo[nr:])
+        step, flag, info = self._qp_solver.solve(h, g, (lower, upper), (row_lo, row_hi))
+        if self._a.shape[0]:
+            stats["qp_rows"] = info["rows"]
+            stats["qp_solves"] = stats.get("qp_solves", 0.0) + info["solves"]
         if self._nb and flag >= 0:
             # QP multipliers are for half the cost; twice them is comparable to the penalty mu.
-            stats["bound_multiplier"] = 2.0 * float(np.max(np.abs(info["lam"][nv + nr :])))
-        return np.asarray(step), g, int(flag), int(info["iterations"])
+            stats["bound_multiplier"] = 2.0 * info["multiplier"]
+        return step, g, flag, int(info["iterations"])
 
     def _line_search(
         self,

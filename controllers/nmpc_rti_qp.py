@@ -1,0 +1,100 @@
+"""The real-time iteration's QP: dense, box bounds plus general rows, solved by daqp.
+
+``min 0.5 d^T H d + g^T d`` s.t. ``box_lo <= d <= box_hi`` and ``row_lo <= A d <= row_hi``
+(rotor thrusts: hard; state bounds: daqp soft constraints). daqp's setup cost grows with the
+number of general rows (it forms ``A R^-1`` every call: 180 x 80 x 80 here), and in steady
+tracking none of them is anywhere near its bound. So only rows within ``margin`` of a bound at
+``d = 0`` are passed; if the step violates a row that was left out, the row is added and the QP
+solved again. A convex QP whose relaxed optimum satisfies the left-out rows has that point as
+its optimum, so this gives the full QP's solution (to daqp's tolerance), not an approximation.
+"""
+
+from __future__ import annotations
+
+import daqp
+import numpy as np
+
+SOFT = 8  # daqp sense flag: the row may be violated (quadratic penalty) if it must
+_TOL = 1e-6  # daqp's primal feasibility tolerance: a left-out row violated by more is added
+_ROUNDS = 3  # screening rounds before every row is passed
+
+
+class ScreenedQP:
+    """daqp on the box plus the general rows near their bounds (see the module docstring).
+
+    Args:
+        a: General rows, (m, n); may be updated in place between solves (the state-bound
+            rows are the sensitivities of the current iterate).
+        soft: Which rows are soft, (m,) bool.
+        margin: Distance to a bound below which a row is passed from the start, (m,).
+        iter_limit: daqp active-set iteration limit.
+    """
+
+    def __init__(
+        self, a: np.ndarray, soft: np.ndarray, margin: np.ndarray, iter_limit: int
+    ) -> None:
+        self.a = a
+        self._n = a.shape[1]
+        self._sense_rows = np.where(soft, SOFT, 0).astype(np.int32)
+        self._margin = margin
+        self._iter_limit = iter_limit
+        self._empty = np.zeros((0, self._n))
+        self._box_sense = np.zeros(self._n, dtype=np.int32)
+
+    def solve(
+        self,
+        h: np.ndarray,
+        g: np.ndarray,
+        box: tuple[np.ndarray, np.ndarray],
+        rows: tuple[np.ndarray, np.ndarray],
+    ) -> tuple[np.ndarray, int, dict[str, float]]:
+        """Solve; returns the step, daqp's exit flag (< 0: failed) and diagnostics.
+
+        Args:
+            h: Hessian, (n, n), positive definite.
+            g: Gradient, (n,).
+            box: ``(box_lo, box_hi)``, (n,) each.
+            rows: ``(row_lo, row_hi)``, (m,) each.
+
+        Returns:
+            ``(step, flag, info)``; info has ``iterations`` (summed over rounds), ``rows``
+            (general rows in the last solve), ``solves`` and ``multiplier`` (largest |lambda|
+            of a soft row).
+        """
+        box_lo, box_hi = box
+        row_lo, row_hi = rows
+        if not self.a.shape[0]:
+            step, _, flag, info = daqp.solve(
+                h, g, self._empty, box_hi, box_lo, self._box_sense, iter_limit=self._iter_limit
+            )
+            return np.asarray(step), int(flag), {"iterations": float(info["iterations"])}
+        include = np.minimum(row_hi, -row_lo) < self._margin
+        stats = {"iterations": 0.0, "solves": 0.0}
+        for round_ in range(_ROUNDS + 1):
+            if round_ == _ROUNDS:
+                include[:] = True  # still missing rows: pass them all, once
+            idx = np.flatnonzero(include)
+            step, _, flag, info = daqp.solve(
+                h,
+                g,
+                self.a[idx],
+                np.concatenate([box_hi, row_hi[idx]]),
+                np.concatenate([box_lo, row_lo[idx]]),
+                np.concatenate([self._box_sense, self._sense_rows[idx]]),
+                iter_limit=self._iter_limit,
+            )
+            step = np.asarray(step)
+            stats["iterations"] += float(info["iterations"])
+            stats["solves"] += 1.0
+            stats["rows"] = float(idx.size)
+            if flag < 0 or include.all():
+                break
+            lin = self.a @ step
+            missing = ~include & ((lin > row_hi + _TOL) | (lin < row_lo - _TOL))
+            if not missing.any():
+                break
+            include |= missing
+        lam = np.asarray(info["lam"])[self._n :]
+        soft_lam = lam[self._sense_rows[idx] == SOFT] if flag >= 0 else np.zeros(0)
+        stats["multiplier"] = float(np.max(np.abs(soft_lam), initial=0.0))
+        return step, int(flag), stats
