@@ -161,8 +161,7 @@ class IpoptSolver:
         status = _status(stats)
         w = np.asarray(sol["x"]).ravel()
         plan = np.clip(w[: self._nu_vars].reshape(ocp.control_horizon, NU), ocp.u_min, ocp.u_max)
-        finite = bool(np.isfinite(w).all())
-        usable = finite and status != SolverStatus.FAILED
+        usable = bool(np.isfinite(w).all()) and status != SolverStatus.FAILED
         if usable:
             self._memory = {
                 "x": w,

@@ -37,6 +37,32 @@ if TYPE_CHECKING:
 _SCREEN_FRACTION = 0.1
 
 
+def _bind_functions(
+    ocp: TrackingOCP,
+    params: QuadParams,
+    drag: DragParams,
+    config: NMPCConfig,
+    args: tuple[np.ndarray, ...],
+    jc: np.ndarray | None,
+) -> tuple[BoundFunction, BoundFunction, str]:
+    """Build, compile (cached) and wire the sensitivity and residual-only functions."""
+    fns = [
+        residual_jacobian_function(ocp, casadi_step(ocp, params, drag)),
+        residual_jacobian_function(
+            ocp, casadi_step(ocp, params, drag, with_jacobians=False), with_jacobian=False
+        ),
+    ]
+    bound, origins = [], []
+    for fn in fns:
+        origin = "interpreted"
+        if config.compile:
+            fn, origin = compiled(fn, directory=config.cache_dir)
+        origins.append(origin)
+        targets = {"Jc_T": jc} if jc is not None and fn.n_out() > 2 else None
+        bound.append(BoundFunction(fn, args, targets))
+    return bound[0], bound[1], "+".join(sorted(set(origins)))
+
+
 class RTISolver:
     """Gauss-Newton QP steps with a backtracking line search; stateless between calls."""
 
@@ -54,27 +80,11 @@ class RTISolver:
         if nr:
             self._a[:nr] = np.kron(np.eye(nc), ocp.rotor_map)
         self._jc = self._a[nr:]
-        targets = {"Jc_T": self._jc} if nb else None
         self._x0, self._u = np.zeros(NX), np.zeros(nv)
         self._ref = np.zeros(NREF * (ocp.horizon + 1))
-        args = (self._x0, self._u, self._ref)
-        origins = []
-        fns = [
-            residual_jacobian_function(ocp, casadi_step(ocp, params, drag)),
-            residual_jacobian_function(
-                ocp, casadi_step(ocp, params, drag, with_jacobians=False), with_jacobian=False
-            ),
-        ]
-        bound = []
-        for fn in fns:
-            if config.compile:
-                fn, origin = compiled(fn, directory=config.cache_dir)
-            else:
-                origin = "interpreted"
-            origins.append(origin)
-            bound.append(BoundFunction(fn, args, targets if fn.n_out() > 2 else None))
-        self._jac, self._res = bound
-        self.origin = "+".join(sorted(set(origins)))
+        self._jac, self._res, self.origin = _bind_functions(
+            ocp, params, drag, config, (self._x0, self._u, self._ref), self._jc if nb else None
+        )
         self._h = np.zeros((nv, nv))
         self._rc = np.tile(ocp.r_diag, ocp.control_horizon) * np.repeat(ocp.block_count, NU)
         self._h_diag = self._rc + config.lm_damping
@@ -116,17 +126,15 @@ class RTISolver:
                 and the real failure path runs.
 
         Returns:
-            The new plan and diagnostics; ``usable`` is False when a QP failed or the model
-            produced non-finite numbers. ``cost`` is the penalised objective (eq. 14's J when
-            the state bounds hold).
+            The plan and diagnostics; not ``usable`` when a QP failed or the model gave
+            non-finite numbers. ``cost``: the penalised objective (J when bounds hold).
         """
         self._x0[:] = x0
         self._ref[:] = ref.ravel()
         plan = guess.ravel().copy()
         cost0 = self._ocp.state_cost0(x0, ref)
         stats = {"qp_iterations": 0.0, "qp_exitflag": 0.0, "ls_backtracks": 0.0}
-        cost = float("nan")
-        cfg = self._config
+        cost, cfg = float("nan"), self._config
         for it in range(cfg.rti_cold_iterations if cold else cfg.rti_iterations):
             self._u[:] = plan
             self._jac.trigger()
@@ -143,11 +151,14 @@ class RTISolver:
             if float(np.max(np.abs(step))) < cfg.rti_step_tol:
                 break
         if self._nb:
-            self._u[:] = plan  # the line search may have kept an earlier trial
-            self._res.trigger()
-            stats["bound_violation"] = self._evaluate(self._res.out, plan, cost0)[2]
+            stats["bound_violation"] = self._worst_violation(plan)
         plan = plan.reshape(self._ocp.control_horizon, NU)
         return SolveResult(plan, int(SolverStatus.OK), True, it + 1, cost, stats)
+
+    def _worst_violation(self, plan: np.ndarray) -> float:
+        self._u[:] = plan  # the line search may have kept an earlier trial than the last
+        self._res.trigger()
+        return float(np.max(np.abs(self._res.out["c"]) - self._limits, initial=0.0))
 
     def _evaluate(
         self, out: dict[str, np.ndarray], plan: np.ndarray, cost0: float
@@ -200,22 +211,14 @@ class RTISolver:
         cost0: float,
         slope: float,
     ) -> tuple[np.ndarray, float, float]:
-        """Backtracking on the penalised objective; the full step is nearly always taken.
+        """Backtracking on the penalised objective; returns plan, merit and backtracks.
 
-        Far from the optimum (the paper's 3 m initial step) a full Gauss-Newton step can
-        overshoot the nonlinear prediction; backtracking keeps each iteration a descent step.
-        A trial is accepted if it satisfies Armijo on the merit ``J + mu * L1 violation``, or,
-        when the current plan is within ``ls_bound_tol`` of the bounds, if it decreases J
-        (Armijo) and stays within ``ls_bound_tol``: an L1 merit alone rejects full steps near
-        active bounds because of their curvature (Maratos effect), and the next QP corrects
-        the small violation. Returns the plan, its merit and the number of backtracks.
-
-        Args:
-            plan: Current input blocks, flat.
-            step: QP step.
-            at: ``_evaluate`` at ``plan``: (J, L1 violation, largest violation).
-            cost0: The constant k = 0 state term.
-            slope: Directional derivative of J along ``step`` (twice the QP's ``g @ step``).
+        A full Gauss-Newton step far from the optimum (the 3 m step) can overshoot the
+        nonlinear prediction. A trial is accepted on Armijo for the merit ``J + mu * L1
+        violation``, or, with the plan and the trial within ``ls_bound_tol`` of the bounds, on
+        Armijo for J alone: the L1 merit rejects full steps near active bounds because of
+        their curvature (Maratos effect) and the next QP corrects the small violation.
+        ``at`` is ``_evaluate`` at ``plan``; ``slope`` the derivative of J along ``step``.
         """
         cfg = self._config
         cost_at, viol_at, worst_at = at

@@ -60,19 +60,24 @@ def residual_jacobian_function(
             con.append(xk[idx])
             if with_jacobian:
                 con_jac.append(sens[idx, :])
-    inputs, names = [x0, u, ref], ["x0", "U", "ref"]
-    outputs, out_names = [ca.vertcat(*res)], ["r"]
+    return _function(with_jacobian, [x0, u, ref], res, jac, con, con_jac)
+
+
+def _function(with_jacobian: bool, inputs: list[ca.MX], *parts: list[ca.MX]) -> ca.Function:
+    """Stack the per-step pieces into the outputs r, J, c, Jc^T (those that exist)."""
+    res, jac, con, con_jac = (ca.vertcat(*part) for part in parts)
+    outputs, out_names = [res], ["r"]
     if with_jacobian:
-        outputs.append(ca.densify(ca.vertcat(*jac)))
+        outputs.append(ca.densify(jac))
         out_names.append("J")
-    if idx:
-        outputs.append(ca.vertcat(*con))
+    if con.numel():
+        outputs.append(con)
         out_names.append("c")
         if with_jacobian:
-            outputs.append(ca.densify(ca.vertcat(*con_jac).T))
+            outputs.append(ca.densify(con_jac.T))
             out_names.append("Jc_T")
     name = "nmpc_rti" if with_jacobian else "nmpc_rti_r"
-    return ca.Function(name, inputs, outputs, names, out_names)
+    return ca.Function(name, inputs, outputs, ["x0", "U", "ref"], out_names)
 
 
 class BoundFunction:

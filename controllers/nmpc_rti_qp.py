@@ -57,12 +57,10 @@ class ScreenedQP:
             rows: ``(row_lo, row_hi)``, (m,) each.
 
         Returns:
-            ``(step, flag, info)``; info has ``iterations`` (summed over rounds), ``rows``
-            (general rows in the last solve), ``solves`` and ``multiplier`` (largest |lambda|
-            of a soft row).
+            ``(step, flag, info)``; info: ``iterations`` (all rounds), ``rows`` (general rows
+            in the last solve), ``solves``, ``multiplier`` (largest soft-row |lambda|).
         """
-        box_lo, box_hi = box
-        row_lo, row_hi = rows
+        (box_lo, box_hi), (row_lo, row_hi) = box, rows
         if not self.a.shape[0]:
             step, _, flag, info = daqp.solve(
                 h, g, self._empty, box_hi, box_lo, self._box_sense, iter_limit=self._iter_limit
@@ -74,16 +72,7 @@ class ScreenedQP:
             if round_ == _ROUNDS:
                 include[:] = True  # still missing rows: pass them all, once
             idx = np.flatnonzero(include)
-            step, _, flag, info = daqp.solve(
-                h,
-                g,
-                self.a[idx],
-                np.concatenate([box_hi, row_hi[idx]]),
-                np.concatenate([box_lo, row_lo[idx]]),
-                np.concatenate([self._box_sense, self._sense_rows[idx]]),
-                iter_limit=self._iter_limit,
-            )
-            step = np.asarray(step)
+            step, flag, info = self._solve_rows(h, g, box, rows, idx)
             stats["iterations"] += float(info["iterations"])
             stats["solves"] += 1.0
             stats["rows"] = float(idx.size)
@@ -98,3 +87,23 @@ class ScreenedQP:
         soft_lam = lam[self._sense_rows[idx] == SOFT] if flag >= 0 else np.zeros(0)
         stats["multiplier"] = float(np.max(np.abs(soft_lam), initial=0.0))
         return step, int(flag), stats
+
+    def _solve_rows(
+        self,
+        h: np.ndarray,
+        g: np.ndarray,
+        box: tuple[np.ndarray, np.ndarray],
+        rows: tuple[np.ndarray, np.ndarray],
+        idx: np.ndarray,
+    ) -> tuple[np.ndarray, int, dict]:
+        """One daqp solve with the box (simple bounds, first) and the rows ``idx``."""
+        step, _, flag, info = daqp.solve(
+            h,
+            g,
+            self.a[idx],
+            np.concatenate([box[1], rows[1][idx]]),
+            np.concatenate([box[0], rows[0][idx]]),
+            np.concatenate([self._box_sense, self._sense_rows[idx]]),
+            iter_limit=self._iter_limit,
+        )
+        return np.asarray(step), int(flag), info
