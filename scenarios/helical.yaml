@@ -32,3 +32,15 @@ controllers:
   - name: pd_tuned
     kind: pd
     gains: gains/pd_tuned_helical.yaml
+thresholds:
+  # CI guards, each an upper bound: measured on MuJoCo (this file as shipped, 2026-12-13) -> limit
+  # = measured + 5 % (a regression margin; every run here is deterministic to round-off).
+  nmpc.ise: 6.11                # measured 5.8227 m^2 s
+  nmpc.itae: 50.9               # measured 48.464 m s^2
+  nmpc.rmse_m: 0.284            # measured 0.2708 m
+  nmpc.solver.failures: 0       # measured 0
+  nmpc.saturation_time_s: 0.05  # measured 0.0 s (the NMPC respects the rotor limits itself)
+  pd.ise: 14.04                 # measured 13.372
+  pd.itae: 108.2                # measured 103.07
+  pd_tuned.ise: 6.29            # measured 5.9898
+  pd_tuned.itae: 48.5           # measured 46.211
