@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import ReferenceSamples
-from quadsim.trajectories._registry import constant_yaw, register, require
+from quadsim.trajectories._registry import circular_xy, constant_yaw, register, require
 
 
 @register("circle")
@@ -28,11 +28,11 @@ class Circle:
     def sample(self, t_s: np.ndarray) -> ReferenceSamples:
         """Analytic position, velocity and acceleration at ``t_s``."""
         t = np.asarray(t_s, dtype=float)
-        r, w = self.radius_m, self.angular_rate_rad_s
-        a = w * t + self.phase_rad
-        c, s = np.cos(a), np.sin(a)
+        pos, vel, acc = circular_xy(
+            t, self.radius_m, self.angular_rate_rad_s, self.phase_rad, self.center_w
+        )
         zero = np.zeros_like(t)
-        pos = [self.center_w[0] + r * c, self.center_w[1] + r * s, zero + self.altitude_m]
-        vel = [-r * w * s, r * w * c, zero]
-        acc = [-r * w * w * c, -r * w * w * s, zero]
+        pos.append(zero + self.altitude_m)
+        vel.append(zero)
+        acc.append(zero)
         return constant_yaw(t, pos, vel, acc, self.yaw_rad)

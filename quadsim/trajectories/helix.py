@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import ReferenceSamples
-from quadsim.trajectories._registry import constant_yaw, register, require
+from quadsim.trajectories._registry import circular_xy, constant_yaw, register, require
 
 
 @register("helix")
@@ -34,15 +34,11 @@ class Helix:
     def sample(self, t_s: np.ndarray) -> ReferenceSamples:
         """Analytic position, velocity and acceleration at ``t_s``."""
         t = np.asarray(t_s, dtype=float)
-        r, w = self.radius_m, self.angular_rate_rad_s
-        a = w * t + self.phase_rad
-        c, s = np.cos(a), np.sin(a)
+        pos, vel, acc = circular_xy(
+            t, self.radius_m, self.angular_rate_rad_s, self.phase_rad, self.center_w
+        )
         zero = np.zeros_like(t)
-        pos = [
-            self.center_w[0] + r * c,
-            self.center_w[1] + r * s,
-            self.z0_m + self.climb_rate_m_s * t,
-        ]
-        vel = [-r * w * s, r * w * c, zero + self.climb_rate_m_s]
-        acc = [-r * w * w * c, -r * w * w * s, zero]
+        pos.append(self.z0_m + self.climb_rate_m_s * t)
+        vel.append(zero + self.climb_rate_m_s)
+        acc.append(zero)
         return constant_yaw(t, pos, vel, acc, self.yaw_rad)
