@@ -12,6 +12,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from quadsim.claims import reduction_cases, same_nmpc_config, summarise
 from quadsim.paper import PLANTS, STUDIES, PaperStudy
 from quadsim.report import AXIS_METRICS, paper_values
@@ -179,10 +181,16 @@ def mismatch_section(study: PaperStudy) -> str:
             for metric in ("ise", "itae", "rmse_m", "max_error_m"):
                 va, vm = ea["metrics"][metric], em["metrics"][metric]
                 rows.append([name, ctrl, metric, _f(va), _f(vm), _rel(vm, va)])
+    changes = [abs(float(r[5].replace(" %", ""))) for r in rows if r[5] != "-"]
+    largest = f"{max(changes):.0f} %" if changes else "-"
     parts = [
         "Analytic plant (the controllers' own model) against MuJoCo (an independent engine):",
         "",
         _md_table(["trajectory", "controller", "metric", "analytic", "MuJoCo", "change"], rows),
+        "",
+        f"Largest change above: {largest} (rounded). With nominal parameters MuJoCo reproduces "
+        "the analytic model to round-off (`quadsim validate-model`), so the nominal closed loops "
+        "agree; mismatch comes from the declared plant effects below.",
     ]
     windy, nominal = study.find("wind_mismatch", "mujoco"), study.find("helical", "mujoco")
     if windy is not None:
@@ -203,6 +211,35 @@ def mismatch_section(study: PaperStudy) -> str:
             ),
         ]
     return "\n".join(parts)
+
+
+def reading_section(study: PaperStudy, *, after_s: float = 10.0) -> str:
+    """Where the integral errors accrue: the share of ITAE after the initial transient."""
+    lines = []
+    for name in STUDIES:
+        run = study.find(name, "mujoco") or study.find(name, "analytic")
+        if run is None:
+            continue
+        for result in run.results:
+            log = result.log
+            norm = np.linalg.norm(log.ref[:, 0:3] - log.x[:, 0:3], axis=1)
+            late = log.t_s >= after_s
+            total = np.trapezoid(log.t_s * norm, log.t_s)
+            tail = np.trapezoid((log.t_s * norm)[late], log.t_s[late]) if late.sum() > 1 else 0.0
+            share = 100.0 * tail / total if total > 0 else float("nan")
+            mean_late = float(norm[late].mean()) if late.any() else float("nan")
+            lines.append(
+                f"- {name}, `{result.spec.name}`: {share:.0f} % of ITAE accrues after "
+                f"t = {after_s:g} s, where the mean error is {mean_late:.4g} m."
+            )
+    intro = (
+        "ITAE weights late errors by time, so on an 80 s run a steady tracking lag of a few "
+        "millimetres outweighs the initial transient; ISE is dominated by the transient. "
+        "The Lissajous reference starts at the vehicle (no initial step), so its errors are "
+        "small on our bench; the paper's much larger Lissajous figures cannot be "
+        "reconstructed from what it states."
+    )
+    return "\n".join([intro, "", *lines])
 
 
 def provenance_section(study: PaperStudy) -> str:
@@ -255,6 +292,10 @@ def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
         "## The paper's claims",
         "",
         claims_section(study),
+        "",
+        "## Reading the numbers",
+        "",
+        reading_section(study),
         "",
         "## Model mismatch",
         "",
