@@ -31,6 +31,6 @@ controllers:
     kind: pd
     paper: pd                  # Table I gains: the paper's "optimized PD"
     gains: gains/pd_table1_helical.yaml
-  - name: pd_tuned
-    kind: pd
-    gains: gains/pd_tuned_helical.yaml
+  - name: pd_tuned             # measured: diverges at t = 2.35 s (tilt > 1.4 rad): the re-tuned
+    kind: pd                   # gains are aggressive and do not tolerate the 30 ms motor lag, so
+    gains: gains/pd_tuned_helical.yaml  # this scenario exits 1; kept as the honest result
