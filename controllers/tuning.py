@@ -1,6 +1,6 @@
 """PD gain optimisation, paper Algorithm 1 and eq. (12)-(13), with exact CasADi gradients.
 
-The closed loop is one compiled CasADi function (``controllers.tuning_rollout``) that returns
+The closed loop is one CasADi function (``controllers.tuning_rollout``) that returns
 the cost, the rotor-speed bound and their exact gradients. scipy's SLSQP plays fmincon: gains in
 [0, 1000] as bounds and the rotor-speed limit as one smooth inequality. See ``docs/pd.md``.
 

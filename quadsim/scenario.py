@@ -8,105 +8,33 @@ so they are checked exactly like the file.
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
 
-from controllers.base import State
-from controllers.params import DragParams, QuadParams
+from controllers.params import QuadParams
 from quadsim.errors import ScenarioError
 from quadsim.overrides import apply_override
 from quadsim.paths import data_dir
-from quadsim.plant import NoiseSpec, PlantOptions, WindSpec
+from quadsim.plant import PlantOptions
 from quadsim.plugins import CONTROLLERS
+from quadsim.scenario_sections import (
+    DivergenceSpec,
+    InitialState,
+    MetricSpec,
+    PlantKind,
+    PlantSpec,
+)
 from quadsim.schema import build, coerce, fail, reject_unknown_keys
 from quadsim.trajectories import TRAJECTORIES
 
-
-class PlantKind(enum.StrEnum):
-    """Which physics the scenario flies on."""
-
-    MUJOCO = "mujoco"
-    ANALYTIC = "analytic"
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class PlantSpec:
-    """The ``plant:`` section (see ``quadsim.plant.PlantOptions`` for each effect)."""
-
-    kind: PlantKind = PlantKind.MUJOCO
-    model: str | None = None
-    dt_s: float = 0.001
-    drag: DragParams = field(default_factory=DragParams)
-    mass_scale: float = 1.0
-    inertia_scale: float = 1.0
-    drag_scale: float = 1.0
-    motor_time_constant_s: float = 0.0
-    wind: WindSpec = field(default_factory=WindSpec)
-    noise: NoiseSpec = field(default_factory=NoiseSpec)
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.dt_s <= 0.01:
-            raise ValueError(f"dt_s must be in (0, 0.01], got {self.dt_s}")
-        for name in ("mass_scale", "inertia_scale"):
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if self.drag_scale < 0.0 or self.motor_time_constant_s < 0.0:
-            raise ValueError("drag_scale and motor_time_constant_s must be >= 0")
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class InitialState:
-    """The ``initial_state:`` section; the paper starts at rest at the origin."""
-
-    pos_w: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    vel_w: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    omega_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def to_state(self) -> State:
-        """As a ``State``."""
-        return State(
-            *(
-                np.array(v, dtype=float)
-                for v in (self.pos_w, self.vel_w, self.euler_rad, self.omega_b)
-            )
-        )
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class MetricSpec:
-    """Choices in the metric definitions (``docs/metrics.md``)."""
-
-    settling_band_fraction: float = 0.02
-    settling_band_min_m: float = 0.01
-    steady_state_window_s: float = 10.0
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.settling_band_fraction < 1.0:
-            raise ValueError(
-                f"settling_band_fraction must be in (0, 1), got {self.settling_band_fraction}"
-            )
-        if self.steady_state_window_s <= 0.0 or self.settling_band_min_m < 0.0:
-            raise ValueError("steady_state_window_s must be > 0 and settling_band_min_m >= 0")
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class DivergenceSpec:
-    """When a run is stopped and marked diverged (besides a non-finite state)."""
-
-    max_position_error_m: float = 50.0
-    max_tilt_rad: float = 1.4
-
-    def __post_init__(self) -> None:
-        if self.max_position_error_m <= 0.0 or not 0.0 < self.max_tilt_rad < 1.5708:
-            raise ValueError("max_position_error_m must be > 0 and max_tilt_rad in (0, pi/2)")
+__all__ = [
+    "ControllerSpec", "DivergenceSpec", "InitialState", "MetricSpec", "PlantKind", "PlantSpec",
+    "Scenario", "load_scenario", "resolve_scenario_path",
+]  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
