@@ -18,7 +18,7 @@ import yaml
 from controllers.params import QuadParams
 from quadsim.errors import ScenarioError
 from quadsim.overrides import apply_override
-from quadsim.paths import data_dir
+from quadsim.paths import resolve_shipped
 from quadsim.plant import PlantOptions
 from quadsim.plugins import CONTROLLERS
 from quadsim.scenario_sections import (
@@ -112,17 +112,7 @@ _TOP_KEYS = (
 
 def resolve_scenario_path(name_or_path: str) -> Path:
     """A shipped scenario's file for a bare name, else the path as given."""
-    candidate = Path(name_or_path)
-    if candidate.suffix in (".yaml", ".yml") or candidate.exists():
-        return candidate
-    shipped = data_dir("scenarios") / f"{name_or_path}.yaml"
-    if not shipped.exists():
-        names = ", ".join(sorted(p.stem for p in data_dir("scenarios").glob("*.yaml")))
-        raise ScenarioError(
-            f"unknown scenario '{name_or_path}'; shipped scenarios: {names} "
-            f"(or give a path to a .yaml file)"
-        )
-    return shipped
+    return resolve_shipped(name_or_path, "scenarios", "scenario")
 
 
 def load_scenario(name_or_path: str | Path, overrides: Sequence[str] = ()) -> Scenario:

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from quadsim.errors import ScenarioError
-from quadsim.paths import data_dir
+from quadsim.paths import resolve_shipped
 from quadsim.sweep import Sweep, WorkUnit, expand, load_sweep
 from quadsim.sweep_exec import RunsTable, default_workers, run_dask, run_local, warm_up
 from quadsim.sweep_report import write_report
@@ -112,14 +112,7 @@ def _missing(units: list[WorkUnit], done: set[tuple[str, str]]) -> list[WorkUnit
 
 
 def _resolve(name_or_path: str) -> Path:
-    path = Path(name_or_path)
-    if path.suffix in (".yaml", ".yml") or path.exists():
-        return path
-    shipped = data_dir("sweeps") / f"{name_or_path}.yaml"
-    if not shipped.exists():
-        names = ", ".join(sorted(p.stem for p in data_dir("sweeps").glob("*.yaml")))
-        raise ScenarioError(f"unknown sweep '{name_or_path}'; shipped sweeps: {names}")
-    return shipped
+    return resolve_shipped(name_or_path, "sweeps", "sweep")
 
 
 class Progress:
