@@ -30,7 +30,8 @@ def _f(value: Any) -> str:
 def _rel(ours: Any, paper: Any) -> str:
     if ours is None or paper in (None, 0) or not math.isfinite(float(ours)):
         return "-"
-    return f"{100.0 * (float(ours) / float(paper) - 1.0):+.0f} %"
+    change = 100.0 * (float(ours) / float(paper) - 1.0)
+    return "0 %" if abs(change) < 0.5 else f"{change:+.0f} %"
 
 
 def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
