@@ -120,9 +120,7 @@ def run_scenario(
 
 def describe_controller(spec: ControllerSpec) -> dict[str, Any]:
     """The controller configuration as plain data, for reports and recordings."""
-    plugin = CONTROLLERS[spec.kind]
-    details = plugin.describe(spec.config) if hasattr(plugin, "describe") else {}
-    return {"kind": spec.kind, **details}
+    return {"kind": spec.kind, **CONTROLLERS[spec.kind].describe(spec.config)}
 
 
 def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:

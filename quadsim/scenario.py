@@ -221,7 +221,7 @@ def _reference(raw: Any, *, source: str) -> Any:
 def _controllers(raw: Any, *, source: str, base_dir: Path) -> tuple[ControllerSpec, ...]:
     if not isinstance(raw, list) or not raw:
         fail(source, "controllers", "must be a non-empty list of controller entries")
-    specs = []
+    specs: list[ControllerSpec] = []
     for i, entry in enumerate(raw):
         where = f"controllers[{i}]"
         if not isinstance(entry, dict) or "kind" not in entry:

@@ -50,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ScenarioError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
-    tuned, summaries = ({}, {})
+    tuned: dict[str, Path] = {}
+    summaries: dict[str, str] = {}
     if args.tune:
         tuned, summaries = tune_pd_gains(out)
     study = run_paper_study(

@@ -7,7 +7,8 @@ A new controller is one new file in this package defining a class decorated with
   but ``kind`` and ``name``) at load time, so mistakes fail before any flight;
 - ``make(config, *, params, drag, control_period_s) -> Controller``: build it at run time.
 
-``describe(config) -> dict`` (optional) gives the configuration shown in reports.
+``describe(config) -> dict`` gives the configuration shown in reports (``ControllerPlugin``
+in ``_registry.py`` is the protocol).
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from quadsim.plugins._registry import CONTROLLERS, register
+from quadsim.plugins._registry import CONTROLLERS, ControllerPlugin, register
 
 for _module in pkgutil.iter_modules(__path__):
     if not _module.name.startswith("_"):
         importlib.import_module(f"{__name__}.{_module.name}")
 
-__all__ = ["CONTROLLERS", "register"]
+__all__ = ["CONTROLLERS", "ControllerPlugin", "register"]

@@ -1,10 +1,37 @@
-"""Name -> controller plug-in registry."""
+"""Name -> controller plug-in registry, and the protocol every plug-in follows."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Protocol
 
-CONTROLLERS: dict[str, type] = {}
+from controllers.base import Controller
+from controllers.params import DragParams, QuadParams
+
+
+class ControllerPlugin(Protocol):
+    """How a scenario's ``controllers:`` entry becomes a controller (see the package docstring)."""
+
+    @staticmethod
+    def validate(body: dict, *, source: str, where: str, base_dir: Path) -> Any:
+        """Check the entry at load time; return the validated configuration."""
+        ...
+
+    @staticmethod
+    def make(
+        config: Any, *, params: QuadParams, drag: DragParams, control_period_s: float
+    ) -> Controller:
+        """Build the controller at run time."""
+        ...
+
+    @staticmethod
+    def describe(config: Any) -> dict[str, Any]:
+        """The configuration as plain data, for reports."""
+        ...
+
+
+CONTROLLERS: dict[str, type[ControllerPlugin]] = {}
 
 
 def register(kind: str) -> Callable[[type], type]:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -18,16 +18,20 @@ def register(name: str) -> Callable[[type], type]:
         if name in TRAJECTORIES:
             raise ValueError(f"trajectory '{name}' registered twice")
         TRAJECTORIES[name] = cls
-        cls.kind = name
+        cls.kind = name  # type: ignore[attr-defined]  # a class attribute, outside the fields
         return cls
 
     return wrap
 
 
 def constant_yaw(
-    t_s: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray, yaw_rad: float
+    t_s: np.ndarray,
+    pos: Sequence[np.ndarray],
+    vel: Sequence[np.ndarray],
+    acc: Sequence[np.ndarray],
+    yaw_rad: float,
 ) -> ReferenceSamples:
-    """Pack position/velocity/acceleration columns with a constant yaw."""
+    """Pack per-axis position/velocity/acceleration columns (3 arrays each) with a constant yaw."""
     t_s = np.asarray(t_s, dtype=float)
     return ReferenceSamples(
         t_s=t_s,
