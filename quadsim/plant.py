@@ -8,8 +8,8 @@ controllers see (with sensor noise when the scenario asks for it). Every plant-o
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Protocol
+from dataclasses import dataclass, field, fields
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -67,12 +67,11 @@ class NoiseSpec:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class PlantOptions:
-    """Everything a plant needs beyond the vehicle's nominal constants.
+class PlantEffects:
+    """The plant-side settings shared by ``PlantOptions`` and a scenario's ``plant:`` section.
 
     Attributes:
         dt_s: Physics step, s.
-        params: Nominal vehicle constants (what the controllers believe).
         drag: Nominal drag coefficients.
         mass_scale: Plant mass / nominal mass (deliberate mismatch).
         inertia_scale: Plant inertia / nominal inertia.
@@ -84,7 +83,6 @@ class PlantOptions:
     """
 
     dt_s: float = 0.001
-    params: QuadParams = field(default_factory=QuadParams)
     drag: DragParams = field(default_factory=DragParams)
     mass_scale: float = 1.0
     inertia_scale: float = 1.0
@@ -93,6 +91,30 @@ class PlantOptions:
     wind: WindSpec = field(default_factory=WindSpec)
     noise: NoiseSpec = field(default_factory=NoiseSpec)
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.dt_s <= 0.01:
+            raise ValueError(f"dt_s must be in (0, 0.01], got {self.dt_s}")
+        for name in ("mass_scale", "inertia_scale"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if self.drag_scale < 0.0 or self.motor_time_constant_s < 0.0:
+            raise ValueError("drag_scale and motor_time_constant_s must be >= 0")
+
+    def effects(self) -> dict[str, Any]:
+        """This object's ``PlantEffects`` fields by name (to build the other subclass)."""
+        return {f.name: getattr(self, f.name) for f in fields(PlantEffects)}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PlantOptions(PlantEffects):
+    """Everything a plant needs: the effects above plus the vehicle's nominal constants.
+
+    Attributes:
+        params: Nominal vehicle constants (what the controllers believe).
+    """
+
+    params: QuadParams = field(default_factory=QuadParams)
 
     @property
     def true_params(self) -> QuadParams:

@@ -73,19 +73,7 @@ class Scenario:
 
     def plant_options(self) -> PlantOptions:
         """The ``PlantOptions`` this scenario's plant is built with."""
-        p = self.plant
-        return PlantOptions(
-            dt_s=p.dt_s,
-            params=self.vehicle,
-            drag=p.drag,
-            mass_scale=p.mass_scale,
-            inertia_scale=p.inertia_scale,
-            drag_scale=p.drag_scale,
-            motor_time_constant_s=p.motor_time_constant_s,
-            wind=p.wind,
-            noise=p.noise,
-            seed=p.seed,
-        )
+        return PlantOptions(params=self.vehicle, **self.plant.effects())
 
     @property
     def substeps(self) -> int:

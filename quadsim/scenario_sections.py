@@ -8,13 +8,12 @@ with the full key path. The schema is documented in ``docs/scenarios.md``.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from controllers.base import State
-from controllers.params import DragParams
-from quadsim.plant import NoiseSpec, WindSpec
+from quadsim.plant import PlantEffects
 
 
 class PlantKind(enum.StrEnum):
@@ -25,29 +24,11 @@ class PlantKind(enum.StrEnum):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class PlantSpec:
-    """The ``plant:`` section (see ``quadsim.plant.PlantOptions`` for each effect)."""
+class PlantSpec(PlantEffects):
+    """The ``plant:`` section: which plant, its model file, and every ``PlantEffects`` field."""
 
     kind: PlantKind = PlantKind.MUJOCO
     model: str | None = None
-    dt_s: float = 0.001
-    drag: DragParams = field(default_factory=DragParams)
-    mass_scale: float = 1.0
-    inertia_scale: float = 1.0
-    drag_scale: float = 1.0
-    motor_time_constant_s: float = 0.0
-    wind: WindSpec = field(default_factory=WindSpec)
-    noise: NoiseSpec = field(default_factory=NoiseSpec)
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.dt_s <= 0.01:
-            raise ValueError(f"dt_s must be in (0, 0.01], got {self.dt_s}")
-        for name in ("mass_scale", "inertia_scale"):
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if self.drag_scale < 0.0 or self.motor_time_constant_s < 0.0:
-            raise ValueError("drag_scale and motor_time_constant_s must be >= 0")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
