@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from quadsim.results import check_thresholds, results_dict
+from quadsim.results import results_dict
 from quadsim.runner import RunResult, run_scenario
 from quadsim.scenario import Scenario, load_scenario
 from quadsim.sim import ProgressFn
@@ -111,10 +111,6 @@ def run_paper_study(
         )
         results = run_scenario(scenario, progress_factory=label)
         doc = results_dict(scenario, results)
-        doc["thresholds"] = {
-            "limits": dict(scenario.thresholds),
-            "failures": check_thresholds(doc, scenario.thresholds),
-        }
         study.runs.append(StudyRun(name, plant, scenario, results, doc))
     study.wall_s = time.perf_counter() - started
     return study

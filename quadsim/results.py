@@ -65,8 +65,8 @@ def result_dict(result: RunResult) -> dict[str, Any]:
 
 
 def results_dict(scenario: Scenario, results: Sequence[RunResult]) -> dict[str, Any]:
-    """The whole ``results.json`` document."""
-    return {
+    """The whole ``results.json`` document, with the scenario's threshold checks."""
+    doc: dict[str, Any] = {
         "scenario": scenario.name,
         "source": scenario.source,
         "plant": scenario.plant.kind.value,
@@ -74,6 +74,11 @@ def results_dict(scenario: Scenario, results: Sequence[RunResult]) -> dict[str, 
         "seed": scenario.plant.seed,
         "controllers": {r.spec.name: result_dict(r) for r in results},
     }
+    doc["thresholds"] = {
+        "limits": dict(scenario.thresholds),
+        "failures": check_thresholds(doc, scenario.thresholds),
+    }
+    return doc
 
 
 def write_json(doc: Mapping[str, Any], path: Path) -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from quadsim.progress import terminal_progress
 from quadsim.report import render
-from quadsim.results import check_thresholds, results_dict, write_csv, write_json
+from quadsim.results import results_dict, write_csv, write_json
 from quadsim.runner import run_scenario
 from quadsim.scenario import load_scenario
 
@@ -61,8 +61,7 @@ def run(args: argparse.Namespace) -> int:
         progress_factory=lambda name: terminal_progress(name, enabled=not args.quiet),
     )
     doc = results_dict(scenario, results)
-    failures = check_thresholds(doc, scenario.thresholds)
-    doc["thresholds"] = {"limits": dict(scenario.thresholds), "failures": failures}
+    failures = doc["thresholds"]["failures"]
     print(render(doc, scenario.paper))
     if args.json:
         write_json(doc, args.json)
