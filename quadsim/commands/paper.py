@@ -6,7 +6,6 @@ import argparse
 from pathlib import Path
 
 from quadsim.errors import ScenarioError
-from quadsim.figures import tracking_figure
 from quadsim.paper import PLANTS, PaperStudy, run_paper_study, tune_pd_gains
 from quadsim.paper_report import render_report
 from quadsim.progress import terminal_progress
@@ -81,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _figures(study: PaperStudy, out: Path) -> dict[str, Path]:
+    from quadsim.figures import tracking_figure  # matplotlib: imported only when drawing
+
     figures = {}
     for run in study.runs:
         key = f"{run.study}_{run.plant}"

@@ -17,7 +17,6 @@ from quadsim.errors import ScenarioError
 from quadsim.paths import resolve_shipped
 from quadsim.sweep import Sweep, WorkUnit, expand, load_sweep
 from quadsim.sweep_exec import RunsTable, default_workers, run_dask, run_local, warm_up
-from quadsim.sweep_report import write_report
 
 EXIT_INTERRUPTED = 130
 
@@ -89,6 +88,8 @@ def _finish(sweep: Sweep, units: list[WorkUnit], table: RunsTable, out: Path, lo
     if not missing:
         table.sort([u.run_id for u in units])
     table.close()
+    from quadsim.sweep_report import write_report  # matplotlib: imported only when reporting
+
     print(write_report(sweep, units, table.rows, out))
     print(f"wrote {table.path}, {out / 'summary.md'} and plots")
     if missing:

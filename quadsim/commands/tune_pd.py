@@ -10,13 +10,16 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from controllers.pd import PDOptions, load_gains, save_gains
-from controllers.tuning import ClipHandling, TuningConfig, TuningResult, tune_gains
+from controllers.tuning_rollout import ClipHandling, TuningConfig
 from quadsim.errors import ScenarioError
 from quadsim.paths import data_dir
 from quadsim.trajectories import TRAJECTORIES
+
+if TYPE_CHECKING:
+    from controllers.tuning import TuningResult
 
 # Table I has one column per paper trajectory; other trajectories need --start.
 _TABLE1 = {"helix": "pd_table1_helical.yaml", "lissajous": "pd_table1_lissajous.yaml"}
@@ -70,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"  iter {i:3d}  J = {j:.6g}", flush=True)
 
     print(f"tune-pd {name}: {config.n_steps} steps of {config.dt_s} s, start {start_path.name}")
+    from controllers.tuning import tune_gains  # scipy: imported only when tuning runs
+
     result = tune_gains(trajectory, start, config=config, progress=progress)
     print(format_summary(result, config.clip_handling))
     out = args.out or Path(f"pd_tuned_{name}.yaml")
