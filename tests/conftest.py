@@ -7,7 +7,7 @@ from collections.abc import Iterator
 import mujoco
 import pytest
 
-from quadsim import drag
+from quadsim.plants import drag
 
 
 @pytest.fixture(autouse=True)

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from quadsim.runner import run_scenario
-from quadsim.scenario import load_scenario
+from quadsim.scenario.loading import load_scenario
+from quadsim.sim.runner import run_scenario
 
 HERE = Path(__file__).resolve().parent
 GOLDEN = HERE / "helical_3s_mujoco.npz"

@@ -6,9 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from quadsim.cli import main
+from quadsim.cli.main import main
 from quadsim.paths import data_dir
-from quadsim.scenario import load_scenario
+from quadsim.scenario.loading import load_scenario
 
 SHORT = ["--quiet", "--plant", "analytic", "--set", "duration_s=2"]
 

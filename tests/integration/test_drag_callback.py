@@ -11,10 +11,10 @@ import pytest
 from controllers.base import Command, CommandKind, State
 from controllers.model import rotation_body_to_world
 from controllers.params import DragParams, QuadParams
-from quadsim import drag
-from quadsim.mujoco_plant import MujocoPlant, euler_zyx_to_quat_wxyz
 from quadsim.paths import default_model_path
-from quadsim.plant import PlantOptions
+from quadsim.plants import drag
+from quadsim.plants.base import PlantOptions
+from quadsim.plants.mujoco import MujocoPlant, euler_zyx_to_quat_wxyz
 
 P = QuadParams()
 

@@ -12,12 +12,12 @@ import pytest
 from controllers.base import Command, CommandKind, State
 from controllers.model import rotation_body_to_world
 from controllers.params import QuadParams
-from quadsim.analytic_plant import AnalyticPlant
 from quadsim.errors import ModelError
-from quadsim.model_check import Tolerances, check_model
-from quadsim.mujoco_plant import MujocoPlant, euler_zyx_to_quat_wxyz, quat_wxyz_to_euler_zyx
 from quadsim.paths import default_model_path
-from quadsim.plant import NoiseSpec, PlantOptions, WindSpec
+from quadsim.plants.analytic import AnalyticPlant
+from quadsim.plants.base import NoiseSpec, PlantOptions, WindSpec
+from quadsim.plants.model_check import Tolerances, check_model
+from quadsim.plants.mujoco import MujocoPlant, euler_zyx_to_quat_wxyz, quat_wxyz_to_euler_zyx
 
 P = QuadParams()
 HOVER_SPEEDS = Command(CommandKind.ROTOR_SPEEDS, np.full(4, P.hover_rotor_speed_rad_s))

@@ -1,8 +1,9 @@
 """NMPC in closed loop on the analytic plant (1 ms RK4, controller every 10 ms, ZOH).
 
-Runs go through ``quadsim.bench.run_mode``, i.e. the shared ``quadsim.sim.simulate`` loop, and
-ISE is ``quadsim.metrics`` (trapezoidal). Thresholds are measured values with margin; the
-measured value sits beside each one. Timing is not tested here (``quadsim bench`` measures it).
+Runs go through ``quadsim.studies.bench.run_mode``, i.e. the shared ``quadsim.sim.loop.simulate``
+loop, and ISE is ``quadsim.analysis.metrics`` (trapezoidal). Thresholds are measured values with
+margin; the measured value sits beside each one. Timing is not tested here (``quadsim bench``
+measures it).
 """
 
 from __future__ import annotations
@@ -13,11 +14,11 @@ import numpy as np
 import pytest
 
 from controllers.base import SolverStatus, State
-from controllers.nmpc import NMPCConfig
-from quadsim.bench import make_trajectory, run_mode
-from quadsim.cli import main
-from quadsim.trajectories.helix import Helix
-from quadsim.trajectories.setpoint import Hover
+from controllers.nmpc.config import NMPCConfig
+from quadsim.cli.main import main
+from quadsim.scenario.trajectories.helix import Helix
+from quadsim.scenario.trajectories.setpoint import Hover
+from quadsim.studies.bench import make_trajectory, run_mode
 
 pytestmark = pytest.mark.nmpc
 

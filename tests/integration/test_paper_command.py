@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from quadsim.claims import reduction_cases, reduction_pct
-from quadsim.cli import main
+from quadsim.cli.main import main
+from quadsim.studies.paper.claims import reduction_cases, reduction_pct
 
 pytestmark = pytest.mark.nmpc
 

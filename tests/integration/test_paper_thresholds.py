@@ -10,9 +10,9 @@ PD tuned; helical ITAE 48.5 vs 46.2), and the last test states that measured tru
 import numpy as np
 import pytest
 
-from quadsim.results import check_thresholds, results_dict
-from quadsim.runner import run_scenario
-from quadsim.scenario import load_scenario
+from quadsim.analysis.results import check_thresholds, results_document
+from quadsim.scenario.loading import load_scenario
+from quadsim.sim.runner import run_scenario
 
 pytestmark = [pytest.mark.slow, pytest.mark.nmpc]
 
@@ -24,7 +24,7 @@ def flown(request):
     scenario = load_scenario(request.param)
     assert scenario.plant.kind.value == "mujoco" and scenario.duration_s == 80.0
     results = run_scenario(scenario)
-    return scenario, {r.spec.name: r for r in results}, results_dict(scenario, results)
+    return scenario, {r.spec.name: r for r in results}, results_document(scenario, results)
 
 
 def test_paper_scenario_meets_every_threshold_in_its_file(flown):

@@ -13,12 +13,12 @@ import pytest
 
 from controllers.base import State
 from controllers.params import QuadParams
-from controllers.pd import CascadedPD, load_gains
-from quadsim.analytic_plant import AnalyticPlant
-from quadsim.mujoco_plant import MujocoPlant
+from controllers.pd.law import CascadedPD, load_gains
 from quadsim.paths import data_dir
-from quadsim.plant import PlantOptions
-from quadsim.trajectories import TRAJECTORIES
+from quadsim.plants.analytic import AnalyticPlant
+from quadsim.plants.base import PlantOptions
+from quadsim.plants.mujoco import MujocoPlant
+from quadsim.scenario.trajectories import TRAJECTORIES
 
 CONTROL_DT_S = 0.01
 GAINS = data_dir("scenarios") / "gains" / "pd_table1_helical.yaml"

@@ -18,12 +18,12 @@ from scipy.spatial.transform import Rotation
 from controllers.base import SolverStatus, State
 from controllers.model import rotation_body_to_world
 from controllers.params import QuadParams
-from quadsim import record_viewer
-from quadsim.cli import main
+from quadsim.cli.main import main
 from quadsim.log import Log
-from quadsim.record import write_recording
-from quadsim.record_geometry import THRUST_ARROW_M_PER_N, euler_zyx_to_quat_xyzw
-from quadsim.record_series import KINDS
+from quadsim.recording import viewer as record_viewer
+from quadsim.recording.geometry import THRUST_ARROW_M_PER_N, euler_zyx_to_quat_xyzw
+from quadsim.recording.series import KINDS
+from quadsim.recording.writer import write_recording
 
 PARAMS = QuadParams()
 N_STEPS = 401  # 4 s at 100 Hz
@@ -310,13 +310,13 @@ def test_write_recording_spawn_returns_message_quickly_when_headless(
 
 
 def test_write_recording_path_matches_csv_positions_when_closed_loop(tmp_path) -> None:
-    sim = pytest.importorskip("quadsim.sim")
-    results = pytest.importorskip("quadsim.results")
-    from controllers.pd import CascadedPD, load_gains
-    from quadsim.analytic_plant import AnalyticPlant
+    sim = pytest.importorskip("quadsim.sim.loop")
+    results = pytest.importorskip("quadsim.analysis.results")
+    from controllers.pd.law import CascadedPD, load_gains
     from quadsim.paths import data_dir
-    from quadsim.plant import PlantOptions
-    from quadsim.trajectories.helix import Helix
+    from quadsim.plants.analytic import AnalyticPlant
+    from quadsim.plants.base import PlantOptions
+    from quadsim.scenario.trajectories.helix import Helix
 
     gains = load_gains(data_dir("scenarios") / "gains" / "pd_table1_helical.yaml")
     settings = sim.LoopSettings(duration_s=1.0, control_period_s=0.01, substeps=5)

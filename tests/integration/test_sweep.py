@@ -5,7 +5,7 @@ import logging
 
 import pytest
 
-from quadsim.cli import main
+from quadsim.cli.main import main
 from quadsim.paths import data_dir
 
 PROBE = """\

@@ -1,4 +1,4 @@
-"""``quadsim validate-model`` through ``quadsim.cli.main``."""
+"""``quadsim validate-model`` through ``quadsim.cli.main.main``."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from quadsim.cli import main
+from quadsim.cli.main import main
 from quadsim.paths import default_model_path
 
 REQUIRED_KEYS = {

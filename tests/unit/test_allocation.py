@@ -6,7 +6,7 @@ import numpy as np
 
 from controllers.base import Command, CommandKind
 from controllers.params import QuadParams
-from quadsim.allocation import allocate
+from quadsim.plants.allocation import allocate
 
 P = QuadParams()
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.base import Command, CommandKind, State
-from quadsim.analytic_plant import AnalyticPlant
-from quadsim.plant import PlantOptions, WindSpec
+from quadsim.plants.analytic import AnalyticPlant
+from quadsim.plants.base import PlantOptions, WindSpec
 
 
 def test_analytic_advance_fold_equals_per_step_when_no_lag_and_constant_wind():

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from quadsim import metrics
+from quadsim.analysis import metrics
 
 T_END = 20.0
 T = np.linspace(0.0, T_END, 200_001)  # fine grid: trapezoid error far below the tolerances

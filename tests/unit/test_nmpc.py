@@ -14,10 +14,11 @@ import pytest
 
 from controllers.base import CommandKind, SolverStatus, State
 from controllers.model import casadi_rk4_function
-from controllers.nmpc import NMPC, NMPCConfig
-from controllers.nmpc_codegen import CompileWarning
-from controllers.nmpc_problem import reference_matrix, shift_plan
-from quadsim.trajectories.helix import Helix
+from controllers.nmpc.codegen import CompileWarning
+from controllers.nmpc.config import NMPCConfig
+from controllers.nmpc.controller import NMPC
+from controllers.nmpc.problem import reference_matrix, shift_plan
+from quadsim.scenario.trajectories.helix import Helix
 
 pytestmark = pytest.mark.nmpc
 

@@ -10,7 +10,7 @@ import pytest
 
 from controllers.base import Controller, ReferenceSamples, State
 from controllers.params import QuadParams
-from controllers.pd import (
+from controllers.pd.law import (
     GAIN_ORDER,
     REF_SIZE,
     AngleRefRate,

@@ -5,7 +5,7 @@ import textwrap
 import pytest
 
 from quadsim.errors import ScenarioError
-from quadsim.scenario import PlantKind, load_scenario
+from quadsim.scenario.loading import PlantKind, load_scenario
 
 BASE = """\
 name: probe

@@ -7,8 +7,8 @@ import yaml
 
 from quadsim.errors import ScenarioError
 from quadsim.paths import data_dir
-from quadsim.sweep import expand, load_sweep
-from quadsim.sweep_axes import yaml_value
+from quadsim.sweep.axes import yaml_value
+from quadsim.sweep.spec import expand, load_sweep
 
 BASE = """\
 scenario: helical

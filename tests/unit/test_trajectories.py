@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from quadsim.trajectories import TRAJECTORIES
-from quadsim.trajectories.lissajous import quintic_rest_to_rest
+from quadsim.scenario.trajectories import TRAJECTORIES
+from quadsim.scenario.trajectories.lissajous import quintic_rest_to_rest
 
 T = np.linspace(0.05, 79.0, 2000)
 H = 1e-6

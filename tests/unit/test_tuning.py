@@ -8,7 +8,7 @@ import pytest
 from controllers.base import State
 from controllers.model import dynamics, rk4_step
 from controllers.params import DragParams, QuadParams
-from controllers.pd import (
+from controllers.pd.law import (
     AngleRefRate,
     CascadedPD,
     PDOptions,
@@ -16,16 +16,16 @@ from controllers.pd import (
     load_gains,
     reference_vector,
 )
-from controllers.tuning import (
+from controllers.pd.tuning import (
     ClipHandling,
     TuningConfig,
     build_rollout,
     evaluate_gains,
     tune_gains,
 )
-from quadsim.cli import main
+from quadsim.cli.main import main
 from quadsim.paths import data_dir
-from quadsim.trajectories import TRAJECTORIES
+from quadsim.scenario.trajectories import TRAJECTORIES
 
 P, D = QuadParams(), DragParams()
 GAINS_FILE = data_dir("scenarios") / "gains" / "pd_table1_helical.yaml"

@@ -1,0 +1,215 @@
+"""The NMPC's optimal control problem (eq. 14-19), shared by both solver modes.
+
+One place defines what is optimised, so that the fast real-time iteration and the converged
+IPOPT reference solve the same problem: the weights, the input blocking (inputs from step
+``Nc - 1`` held to the end of the horizon), the RK4 prediction step, the bounds, how the
+reference is laid out and how the yaw error is wrapped. ``docs/nmpc.md`` states the OCP.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import casadi as ca
+import numpy as np
+
+from controllers.model import NU, NX, dynamics, rk4_step
+from controllers.params import DragParams, QuadParams
+
+if TYPE_CHECKING:
+    from controllers.nmpc.config import NMPCConfig
+
+# Tracked components of the state: [x y z vx vy vz phi theta psi]; body rates are unweighted.
+NREF = 9
+# State indices the optional bounds act on: roll and pitch; body rates p, q, r.
+TILT_STATES = (6, 7)
+RATE_STATES = (9, 10, 11)
+
+
+@dataclass(frozen=True, slots=True)
+class TrackingOCP:
+    """Numbers that define the OCP, derived once from ``NMPCConfig`` and the vehicle constants.
+
+    Attributes:
+        horizon: Prediction steps N.
+        control_horizon: Free input blocks Nc.
+        ts_s: Prediction step, s.
+        sqrt_q: Square roots of the stage weights on ``[x y z vx vy vz phi theta psi]``, (9,).
+        terminal_weight: Factor on the stage weights for x_N (0: eq. 14 has no terminal term).
+        r_diag: Input weights on ``u - u_hover``, (4,).
+        block_count: How many of the N stage inputs each block stands for, (Nc,): 1 for the
+            first ``Nc - 1`` blocks and ``N - Nc + 1`` for the held last block.
+        u_hover: Hover wrench [m g, 0, 0, 0], (4,).
+        u_min: Lower input bound, (4,).
+        u_max: Upper input bound, (4,).
+        bounded_states: State indices bounded on x_1..x_N, e.g. (6, 7) for roll and pitch;
+            empty when no state bound is configured.
+        state_bound: Symmetric bound on each of ``bounded_states``, (nb,).
+        bound_penalty: L1 penalty per unit of violation (``NMPCConfig.state_bound_penalty``).
+        rotor_map: Inverse mixer, rotor thrusts = ``rotor_map @ u``, (4, 4), when input blocks
+            are limited to what the rotors can produce; None otherwise.
+        rotor_thrust_max: Largest thrust of one rotor, N.
+    """
+
+    horizon: int
+    control_horizon: int
+    ts_s: float
+    sqrt_q: np.ndarray
+    terminal_weight: float
+    r_diag: np.ndarray
+    block_count: np.ndarray
+    u_hover: np.ndarray
+    u_min: np.ndarray
+    u_max: np.ndarray
+    bounded_states: tuple[int, ...] = ()
+    state_bound: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    bound_penalty: float = 0.0
+    rotor_map: np.ndarray | None = None
+    rotor_thrust_max: float = 0.0
+
+    @classmethod
+    def from_config(cls, config: NMPCConfig, params: QuadParams) -> TrackingOCP:
+        """Collect the OCP's numbers from the controller configuration."""
+        n, nc = config.horizon, config.control_horizon
+        count = np.ones(nc)
+        count[-1] = n - nc + 1
+        bounded: list[int] = []
+        limits: list[float] = []
+        for states, limit in (
+            (TILT_STATES, config.max_tilt_rad),
+            (RATE_STATES, config.max_body_rate_rad_s),
+        ):
+            if limit is not None:
+                bounded += states
+                limits += [limit] * len(states)
+        return cls(
+            horizon=n,
+            control_horizon=nc,
+            ts_s=config.ts_s,
+            sqrt_q=np.sqrt(np.array([*config.q_pos_vel, *config.q_euler], dtype=float)),
+            terminal_weight=config.terminal_weight,
+            r_diag=np.array(config.r_input, dtype=float),
+            block_count=count,
+            u_hover=params.hover_wrench,
+            u_min=np.array(config.u_min, dtype=float),
+            u_max=np.array(config.u_max, dtype=float),
+            bounded_states=tuple(bounded),
+            state_bound=np.array(limits, dtype=float),
+            bound_penalty=config.state_bound_penalty,
+            rotor_map=np.linalg.inv(params.mixer) if config.rotor_thrust_limits else None,
+            rotor_thrust_max=params.rotor_thrust_max_n,
+        )
+
+    def block_of_stage(self, k: int) -> int:
+        """Index of the input block applied at prediction step ``k`` (eq. 15's case split)."""
+        return min(k, self.control_horizon - 1)
+
+    def stage_weight(self, k: int) -> float:
+        """Factor on the state weights at step ``k`` (1 for 1..N-1, ``terminal_weight`` at N).
+
+        Step 0 is the measured state, which no input can change; it is left out of what the
+        solvers see and added back by ``state_cost0`` when the cost is reported.
+        """
+        return self.terminal_weight if k == self.horizon else 1.0
+
+    def state_cost0(self, x0: np.ndarray, ref: np.ndarray) -> float:
+        """The k = 0 state term of eq. (14): constant for the solve, part of the reported J."""
+        e = self.sqrt_q * (x0[:NREF] - ref[0])
+        return float(e @ e)
+
+    def input_cost(self, plan: np.ndarray) -> float:
+        """Sum over the N stage inputs of ``(u - u_h)^T R (u - u_h)``, plan shape (Nc, 4)."""
+        du = plan - self.u_hover
+        return float(np.sum(self.block_count[:, None] * self.r_diag * du * du))
+
+    @property
+    def bound_rows(self) -> int:
+        """Number of bounded scalars over the horizon: one per bounded state per x_1..x_N."""
+        return len(self.bounded_states) * self.horizon
+
+    def bound_limits(self) -> np.ndarray:
+        """The bound of each row of the stacked ``[x_k[bounded_states] for k = 1..N]``."""
+        return np.tile(self.state_bound, self.horizon)
+
+    def bound_violation(self, values: np.ndarray) -> float:
+        """L1 violation ``sum max(0, |c| - bound)`` of stacked bounded values (``bound_rows``)."""
+        if not self.bounded_states:
+            return 0.0
+        return float(np.sum(np.maximum(np.abs(values) - self.bound_limits(), 0.0)))
+
+    def hover_plan(self) -> np.ndarray:
+        """Every block at the hover wrench, shape (Nc, 4)."""
+        return np.tile(self.u_hover, (self.control_horizon, 1))
+
+
+def casadi_step(
+    ocp: TrackingOCP, params: QuadParams, drag: DragParams, *, with_jacobians: bool = True
+) -> ca.Function:
+    """SX function ``step(x, u) -> (x_next, A, B)``: one RK4 step and its Jacobians.
+
+    Kept small on purpose: the horizon is unrolled in an MX graph that calls this 50 times,
+    which compiles in about a second where expanding the whole horizon to SX does not finish.
+    ``with_jacobians=False`` gives ``step(x, u) -> x_next`` alone (cost evaluations).
+    """
+    x = ca.SX.sym("x", NX)
+    u = ca.SX.sym("u", NU)
+    x_next = rk4_step(lambda xx, uu: dynamics(xx, uu, params=params, drag=drag), x, u, ocp.ts_s)
+    if not with_jacobians:
+        return ca.Function("nmpc_step_x", [x, u], [x_next], ["x", "u"], ["x_next"])
+    return ca.Function(
+        "nmpc_step",
+        [x, u],
+        [x_next, ca.jacobian(x_next, x), ca.jacobian(x_next, u)],
+        ["x", "u"],
+        ["x_next", "A", "B"],
+    )
+
+
+def reference_matrix(
+    pos_w: np.ndarray, vel_w: np.ndarray, yaw_rad: np.ndarray, yaw_now_rad: float
+) -> np.ndarray:
+    """Stack the horizon's references as rows ``[x y z vx vy vz 0 0 psi]``, shape (N+1, 9).
+
+    Roll and pitch references are zero (eq. 14 with phi_ref = theta_ref = 0). The yaw error is
+    wrapped by moving the reference, not the error: the reference sequence is unwrapped and
+    shifted by the multiple of 2 pi that puts its first sample within pi of the measured yaw,
+    so the cost stays smooth in the predicted yaw and never sees a 2 pi jump.
+    """
+    out = np.empty((pos_w.shape[0], NREF))
+    out[:, 0:3] = pos_w
+    out[:, 3:6] = vel_w
+    out[:, 6:8] = 0.0
+    yaw = np.asarray(yaw_rad, dtype=float)
+    if yaw.size > 1 and float(np.max(np.abs(np.diff(yaw)))) > math.pi:
+        yaw = np.unwrap(yaw)  # only a reference that itself jumps by ~2 pi needs it
+    turns = np.round((yaw_now_rad - yaw[0]) / (2.0 * math.pi))
+    out[:, 8] = yaw + 2.0 * math.pi * turns
+    return out
+
+
+def shift_plan(plan: np.ndarray) -> np.ndarray:
+    """Drop the applied block and repeat the last one: the warm start for the next step."""
+    return np.concatenate([plan[1:], plan[-1:]], axis=0)
+
+
+@dataclass(frozen=True, slots=True)
+class SolveResult:
+    """What one solver call produced.
+
+    Attributes:
+        plan: Input blocks, shape (Nc, 4); meaningful only when ``usable``.
+        status: ``SolverStatus`` value of the solve.
+        usable: Whether ``plan`` may be applied (OK, or NOT_CONVERGED and accepted).
+        iterations: Solver iterations (Gauss-Newton iterations for RTI, IPOPT iterations).
+        cost: Eq. (14) at ``plan`` (RTI: the Gauss-Newton model's prediction), NaN if unusable.
+        extras: Further diagnostics for ``Command.info``.
+    """
+
+    plan: np.ndarray
+    status: int
+    usable: bool
+    iterations: int
+    cost: float
+    extras: dict[str, float]

@@ -1,0 +1,257 @@
+"""Fast NMPC mode: Gauss-Newton real-time iteration, single shooting over the blocked inputs.
+
+Per controller call (``docs/nmpc.md``, "RTI"):
+
+1. One compiled CasADi function (``nmpc_rti_functions``) maps (x0, U, reference) to the
+   weighted state residuals ``r`` (9 per predicted step), the bounded predicted states ``c``
+   (roll/pitch, optionally body rates) and their Jacobians ``J``, ``Jc`` with respect to the
+   20 x 4 input blocks.
+2. numpy condenses ``H = J^T J + diag(R count) + lm I`` and ``g = J^T r + R count (U - u_h)``;
+   the input term is exact and diagonal because the input cost is quadratic.
+3. One dense 80-variable QP in the step ``d`` (daqp): input bounds ``u_min - U <= d <= u_max - U``
+   as simple bounds and, with state bounds, the linearised bounds ``|c + Jc d| <= b`` as daqp
+   soft constraints, so a linearisation that is momentarily infeasible (measured tilt beyond the
+   bound) gives the least-violating step instead of a failed QP.
+4. Backtracking on the exact-penalty merit ``J + mu * sum max(0, |c| - b)``, the objective
+   IPOPT minimises too (with a cost-only rule near the bounds, see ``_line_search``);
+   ``U <- clip(U + alpha d)``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from controllers.base import SolverStatus
+from controllers.model import NU, NX
+from controllers.nmpc.codegen import compiled
+from controllers.nmpc.problem import NREF, SolveResult, TrackingOCP, casadi_step
+from controllers.nmpc.qp import ScreenedQP
+from controllers.nmpc.sensitivities import BoundFunction, residual_jacobian_function
+from controllers.params import DragParams, QuadParams
+
+if TYPE_CHECKING:
+    from controllers.nmpc.config import NMPCConfig
+
+_SCREEN_FRACTION = 0.1
+
+
+def _bind_functions(
+    ocp: TrackingOCP,
+    params: QuadParams,
+    drag: DragParams,
+    config: NMPCConfig,
+    args: tuple[np.ndarray, ...],
+    jc: np.ndarray | None,
+) -> tuple[BoundFunction, BoundFunction, str]:
+    """Build, compile (cached) and wire the sensitivity and residual-only functions."""
+    fns = [
+        residual_jacobian_function(ocp, casadi_step(ocp, params, drag)),
+        residual_jacobian_function(
+            ocp, casadi_step(ocp, params, drag, with_jacobians=False), with_jacobian=False
+        ),
+    ]
+    bound, origins = [], []
+    for fn in fns:
+        origin = "interpreted"
+        if config.compile:
+            fn, origin = compiled(fn, directory=config.cache_dir)
+        origins.append(origin)
+        targets = {"Jc_T": jc} if jc is not None and fn.n_out() > 2 else None
+        bound.append(BoundFunction(fn, args, targets))
+    return bound[0], bound[1], "+".join(sorted(set(origins)))
+
+
+class RTISolver:
+    """Gauss-Newton QP steps with a backtracking line search; stateless between calls."""
+
+    def __init__(
+        self, ocp: TrackingOCP, params: QuadParams, drag: DragParams, config: NMPCConfig
+    ) -> None:
+        self._ocp = ocp
+        self._config = config
+        nc = ocp.control_horizon
+        nv, nb = NU * nc, ocp.bound_rows
+        nr = 0 if ocp.rotor_map is None else nv
+        # daqp's A: rotor-thrust rows (constant, hard), then the state-bound rows (soft).
+        # Jc is written by the compiled function straight into its rows (no copy).
+        self._a = np.zeros((nr + nb, nv))
+        if nr:
+            self._a[:nr] = np.kron(np.eye(nc), ocp.rotor_map)
+        self._jc = self._a[nr:]
+        self._x0, self._u = np.zeros(NX), np.zeros(nv)
+        self._ref = np.zeros(NREF * (ocp.horizon + 1))
+        self._jac, self._res, self.origin = _bind_functions(
+            ocp, params, drag, config, (self._x0, self._u, self._ref), self._jc if nb else None
+        )
+        self._h = np.zeros((nv, nv))
+        self._rc = np.tile(ocp.r_diag, ocp.control_horizon) * np.repeat(ocp.block_count, NU)
+        self._h_diag = self._rc + config.lm_damping
+        self._nb, self._limits, self._mu = nb, ocp.bound_limits(), ocp.bound_penalty
+        self._nr, self._rotor_max = nr, ocp.rotor_thrust_max
+        self._row_lo, self._row_hi = np.zeros(nr + nb), np.zeros(nr + nb)
+        # Rows nearer than 10 % of their range to a bound enter the QP from the start; others
+        # only if the step would violate them (nmpc_rti_qp): none in steady tracking.
+        margin = np.concatenate(
+            [np.full(nr, _SCREEN_FRACTION * ocp.rotor_thrust_max), _SCREEN_FRACTION * self._limits]
+        )
+        soft = np.arange(nr + nb) >= nr
+        self._qp_solver = ScreenedQP(self._a, soft, margin, config.qp_iter_limit)
+        self._u_min = np.tile(ocp.u_min, ocp.control_horizon)
+        self._u_max = np.tile(ocp.u_max, ocp.control_horizon)
+        self._u_hover = np.tile(ocp.u_hover, ocp.control_horizon)
+
+    def reset(self) -> None:
+        """Nothing to forget: the warm start is the plan the controller passes in."""
+
+    def solve(
+        self,
+        x0: np.ndarray,
+        ref: np.ndarray,
+        guess: np.ndarray,
+        *,
+        cold: bool = False,
+        inject_failure: bool = False,
+    ) -> SolveResult:
+        """Run the Gauss-Newton iterations from ``guess``.
+
+        Args:
+            x0: Measured state, (12,).
+            ref: Horizon reference rows, (N+1, 9) (``reference_matrix``).
+            guess: Warm start, input blocks (Nc, 4).
+            cold: No previous plan (``guess`` is hover): iterate up to
+                ``rti_cold_iterations`` instead of ``rti_iterations``.
+            inject_failure: Test hook: give the QP crossed bounds so daqp reports it infeasible
+                and the real failure path runs.
+
+        Returns:
+            The plan and diagnostics; not ``usable`` when a QP failed or the model gave
+            non-finite numbers. ``cost``: the penalised objective (J when bounds hold).
+        """
+        self._x0[:] = x0
+        self._ref[:] = ref.ravel()
+        plan = guess.ravel().copy()
+        cost0 = self._ocp.state_cost0(x0, ref)
+        stats = {"qp_iterations": 0.0, "qp_exitflag": 0.0, "ls_backtracks": 0.0}
+        cost, cfg = float("nan"), self._config
+        for it in range(cfg.rti_cold_iterations if cold else cfg.rti_iterations):
+            self._u[:] = plan
+            self._jac.trigger()
+            if not all(np.isfinite(v).all() for v in self._jac.out.values()):
+                return self._failed(guess, it, stats)
+            at = self._evaluate(self._jac.out, plan, cost0)
+            step, g, flag, qp_iters = self._qp(plan, inject_failure, stats)
+            stats["qp_iterations"] += qp_iters
+            stats["qp_exitflag"] = float(flag)
+            if flag < 0 or not np.isfinite(step).all():
+                return self._failed(guess, it + 1, stats)
+            plan, cost, backtracks = self._line_search(plan, step, at, cost0, 2.0 * g @ step)
+            stats["ls_backtracks"] += backtracks
+            if float(np.max(np.abs(step))) < cfg.rti_step_tol:
+                break
+        if self._nb:
+            stats["bound_violation"] = self._worst_violation(plan)
+        plan = plan.reshape(self._ocp.control_horizon, NU)
+        return SolveResult(plan, int(SolverStatus.OK), True, it + 1, cost, stats)
+
+    def _worst_violation(self, plan: np.ndarray) -> float:
+        self._u[:] = plan  # the line search may have kept an earlier trial than the last
+        self._res.trigger()
+        return float(np.max(np.abs(self._res.out["c"]) - self._limits, initial=0.0))
+
+    def _evaluate(
+        self, out: dict[str, np.ndarray], plan: np.ndarray, cost0: float
+    ) -> tuple[float, float, float]:
+        """Eq. (14)'s J, and the L1 sum and largest state-bound violation (0 without bounds)."""
+        r = out["r"]
+        du = plan - self._u_hover
+        cost = float(r @ r) + float(du @ (self._rc * du)) + cost0
+        if not self._nb:
+            return cost, 0.0, 0.0
+        excess = np.maximum(np.abs(out["c"]) - self._limits, 0.0)
+        return cost, float(excess.sum()), float(excess.max())
+
+    def _qp(
+        self, plan: np.ndarray, inject_failure: bool, stats: dict[str, float]
+    ) -> tuple[np.ndarray, np.ndarray, int, int]:
+        r, jt = self._jac.out["r"], self._jac.out["J"]
+        h = self._h
+        np.matmul(jt, jt.T, out=h)
+        h.flat[:: h.shape[0] + 1] += self._h_diag
+        # Half the cost's gradient and Hessian: J^T r + Rc (U - u_h), J^T J + Rc.
+        g = jt @ r + self._rc * (plan - self._u_hover)
+        lower, upper = self._u_min - plan, self._u_max - plan
+        if inject_failure:
+            lower, upper = upper + 1.0, lower
+        row_lo, row_hi = self._row_lo, self._row_hi
+        nr = self._nr
+        if nr:
+            thrust = self._a[:nr] @ plan
+            np.subtract(self._rotor_max, thrust, out=row_hi[:nr])
+            np.negative(thrust, out=row_lo[:nr])
+        if self._nb:
+            c = self._jac.out["c"]
+            np.subtract(self._limits, c, out=row_hi[nr:])
+            np.subtract(-self._limits, c, out=row_lo[nr:])
+        step, flag, info = self._qp_solver.solve(h, g, (lower, upper), (row_lo, row_hi))
+        if self._a.shape[0]:
+            stats["qp_rows"] = info["rows"]
+            stats["qp_solves"] = stats.get("qp_solves", 0.0) + info["solves"]
+        if self._nb and flag >= 0:
+            # QP multipliers are for half the cost; twice them is comparable to the penalty mu.
+            stats["bound_multiplier"] = 2.0 * info["multiplier"]
+        return step, g, flag, int(info["iterations"])
+
+    def _line_search(
+        self,
+        plan: np.ndarray,
+        step: np.ndarray,
+        at: tuple[float, float, float],
+        cost0: float,
+        slope: float,
+    ) -> tuple[np.ndarray, float, float]:
+        """Backtracking on the penalised objective; returns plan, merit and backtracks.
+
+        A full Gauss-Newton step far from the optimum (the 3 m step) can overshoot the
+        nonlinear prediction. A trial is accepted on Armijo for the merit ``J + mu * L1
+        violation``, or, with the plan and the trial within ``ls_bound_tol`` of the bounds, on
+        Armijo for J alone: the L1 merit rejects full steps near active bounds because of
+        their curvature (Maratos effect) and the next QP corrects the small violation.
+        ``at`` is ``_evaluate`` at ``plan``; ``slope`` the derivative of J along ``step``.
+        """
+        cfg = self._config
+        cost_at, viol_at, worst_at = at
+        merit_at = cost_at + self._mu * viol_at
+        merit_slope = slope
+        if self._nb:
+            # Upper bound on the L1 term's directional derivative (convex along the step).
+            lin = self._jac.out["c"] + self._jc @ step
+            excess = np.maximum(np.abs(lin) - self._limits, 0.0).sum()
+            merit_slope = min(slope + self._mu * (float(excess) - viol_at), 0.0)
+        by_cost = slope < 0.0 and worst_at <= cfg.ls_bound_tol
+        alpha = 1.0
+        best = (plan, merit_at)
+        for backtracks in range(cfg.ls_max_backtracks + 1):
+            # daqp meets bounds to its primal tolerance (1e-6); clip so commands are exact.
+            trial = np.clip(plan + alpha * step, self._u_min, self._u_max)
+            self._u[:] = trial
+            self._res.trigger()
+            cost, viol, worst = self._evaluate(self._res.out, trial, cost0)
+            merit = cost + self._mu * viol
+            if np.isfinite(merit) and (
+                merit <= merit_at + cfg.ls_armijo * alpha * merit_slope
+                or (
+                    by_cost
+                    and worst <= cfg.ls_bound_tol
+                    and cost <= cost_at + cfg.ls_armijo * alpha * slope
+                )
+            ):
+                return trial, merit, float(backtracks)
+            if np.isfinite(merit) and merit < best[1]:
+                best = (trial, merit)
+            alpha *= 0.5
+        return best[0], best[1], float(cfg.ls_max_backtracks + 1)
+
+    def _failed(self, guess: np.ndarray, iterations: int, stats: dict[str, float]) -> SolveResult:
+        return SolveResult(guess, int(SolverStatus.FAILED), False, iterations, float("nan"), stats)

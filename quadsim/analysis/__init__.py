@@ -1,0 +1,1 @@
+"""From logs to numbers: metrics, results documents (JSON/CSV), thresholds and text tables."""

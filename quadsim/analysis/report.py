@@ -1,0 +1,120 @@
+"""Text tables in the shape of the paper's Tables IV/V (per axis) and VI (ISE, ITAE).
+
+Our numbers come from the run. A study may add columns of values from elsewhere (the paper
+study adds the paper's printed values, ``quadsim.studies.paper.published``) with a footnote that
+says where they come from; this module does not know which study or which controller they are.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+AXIS_METRICS = (
+    ("settling_time_s", "Settling time (s)"),
+    ("overshoot_m", "Overshoot (m)"),
+    ("steady_state_error_m", "Steady-state error (m)"),
+)
+
+
+def _fmt(value: Any) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "never" if value is not None else "-"
+    if abs(value) >= 1000:
+        return f"{value:.1f}"
+    return f"{value:.4g}"
+
+
+ExtraColumn = tuple[str, Mapping[str, Any]]
+"""A column beside the runs: its header and a metrics mapping shaped like a run's ``metrics``."""
+
+
+def _columns(doc: Mapping[str, Any], extra: Sequence[ExtraColumn]) -> list[tuple[str, Any]]:
+    """(header, metrics) pairs: each controller, then the extra columns."""
+    cols: list[tuple[str, Any]] = [(name, e["metrics"]) for name, e in doc["controllers"].items()]
+    return cols + list(extra)
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    line = "  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))
+    out = [line, "  ".join("-" * w for w in widths)]
+    out += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join(out)
+
+
+def axis_table(doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = ()) -> str:
+    """Table IV/V: settling time, overshoot and steady-state error per axis."""
+    cols = _columns(doc, extra)
+    rows = []
+    for axis in ("x", "y", "z"):
+        for key, label in AXIS_METRICS:
+            cells = [_fmt(src.get("axes", {}).get(axis, {}).get(key)) for _, src in cols]
+            rows.append([axis.upper(), label, *cells])
+    return _table(["Axis", "Metric", *[c for c, _ in cols]], rows)
+
+
+def error_table(doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = ()) -> str:
+    """Table VI: ISE and ITAE (plus RMSE and max error for our runs)."""
+    cols = _columns(doc, extra)
+    rows = []
+    for key, label in (
+        ("ise", "ISE (m^2 s)"),
+        ("itae", "ITAE (m s^2)"),
+        ("rmse_m", "RMSE (m)"),
+        ("max_error_m", "Max error (m)"),
+    ):
+        rows.append([label, *[_fmt(src.get(key)) for _, src in cols]])
+    return _table(["Metric", *[c for c, _ in cols]], rows)
+
+
+def status_lines(doc: Mapping[str, Any]) -> list[str]:
+    """One line per controller: status, divergence, solver figures, wall time."""
+    lines = []
+    for name, entry in doc["controllers"].items():
+        parts = [f"{name}: {entry['status']}"]
+        if entry["status"] == "diverged":
+            parts.append(f"at t = {entry['diverged_at_s']:.2f} s ({entry['divergence_reason']})")
+        solver = entry.get("solver")
+        if solver:
+            ms = solver["solve_ms"]
+            parts.append(
+                f"solve ms median {ms['median']:.3f} / p99 {ms['p99']:.3f} / max "
+                f"{ms['max']:.3f}, failures {solver['failures']}, not converged "
+                f"{solver['not_converged']}"
+            )
+        parts.append(f"saturated {entry['metrics']['saturation_time_s']:.2f} s")
+        parts.append(f"wall {entry['wall_s']:.1f} s")
+        lines.append("; ".join(parts))
+    return lines
+
+
+def render(
+    doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = (), footnote: str | None = None
+) -> str:
+    """The full text report printed by ``quadsim scenario``.
+
+    Args:
+        doc: The results document (``quadsim.analysis.results.results_document``).
+        extra: Columns set beside the runs (header, metrics mapping).
+        footnote: A closing line saying where the extra columns come from.
+    """
+    head = (
+        f"scenario {doc['scenario']} on the {doc['plant']} plant, {doc['duration_s']:g} s, "
+        f"seed {doc['seed']}"
+    )
+    parts = [
+        head,
+        "",
+        "Per-axis tracking (Tables IV/V style)",
+        axis_table(doc, extra),
+        "",
+        "Integral errors (Table VI style)",
+        error_table(doc, extra),
+        "",
+        *status_lines(doc),
+    ]
+    if footnote:
+        parts += ["", footnote]
+    return "\n".join(parts)

@@ -1,0 +1,149 @@
+"""Results as stable files: the JSON summary, one CSV per controller, and threshold checks.
+
+The formats are documented in ``docs/outputs.md``; other tools and our CI read them, so keys
+and columns only ever get added, never renamed.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from quadsim.analysis.run import RunResult
+from quadsim.log import REF_COLUMNS, ROTOR_COLUMNS, STATE_COLUMNS, WRENCH_COLUMNS
+from quadsim.scenario.loading import Scenario
+
+CSV_COLUMNS = (
+    ("t",)
+    + STATE_COLUMNS
+    + REF_COLUMNS
+    + WRENCH_COLUMNS
+    + ROTOR_COLUMNS
+    + ("saturated", "solve_ms", "solver_status", "solver_iterations")
+)
+
+
+def run_entry(result: RunResult) -> dict[str, Any]:
+    """One controller's entry of ``results.json``."""
+    m = result.metrics
+    entry: dict[str, Any] = {
+        "kind": result.spec.kind,
+        "paper_column": result.spec.paper_column,
+        "status": result.status,
+        "diverged_at_s": result.log.diverged_at_s,
+        "divergence_reason": result.log.divergence_reason or None,
+        "config": result.spec.describe(),
+        "metrics": {
+            "ise": m.ise,
+            "itae": m.itae,
+            "rmse_m": m.rmse_m,
+            "max_error_m": m.max_error_m,
+            "final_error_m": m.final_error_m,
+            "control_effort": m.control_effort,
+            "saturation_time_s": m.saturation_time_s,
+            "duration_s": m.duration_s,
+            "axes": {axis: asdict(a) for axis, a in m.axes.items()},
+        },
+        "controller_ms": m.solve_ms,
+        "wall_s": result.wall_s,
+    }
+    if np.any(result.log.solver_status >= 0):
+        entry["solver"] = {
+            "solve_ms": m.solve_ms,
+            "failures": m.solver_failures,
+            "not_converged": m.solver_not_converged,
+            "iterations_mean": float(np.mean(result.log.solver_iterations)),
+        }
+    return entry
+
+
+def results_document(scenario: Scenario, results: Sequence[RunResult]) -> dict[str, Any]:
+    """The whole ``results.json`` document, with the scenario's threshold checks."""
+    doc: dict[str, Any] = {
+        "scenario": scenario.name,
+        "source": scenario.source,
+        "plant": scenario.plant.kind.value,
+        "duration_s": scenario.duration_s,
+        "seed": scenario.plant.seed,
+        "controllers": {r.spec.name: run_entry(r) for r in results},
+    }
+    doc["thresholds"] = {
+        "limits": dict(scenario.thresholds),
+        "failures": check_thresholds(doc, scenario.thresholds),
+    }
+    return doc
+
+
+def write_json(doc: Mapping[str, Any], path: Path) -> None:
+    """Write JSON with NaN as ``null`` (strict JSON readers reject NaN)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_nan_to_none(doc), indent=2) + "\n")
+
+
+def write_csv(result: RunResult, path: Path) -> None:
+    """One row per control step, columns ``CSV_COLUMNS``, SI units, radians."""
+    log = result.log
+    table = np.column_stack(
+        [
+            log.t_s,
+            log.x,
+            log.ref,
+            log.wrench,
+            log.rotor_speeds_rad_s,
+            log.saturated.any(axis=1).astype(float),
+            log.solve_ms,
+            log.solver_status,
+            log.solver_iterations,
+        ]
+    )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(CSV_COLUMNS)
+        writer.writerows([[repr(float(v)) for v in row] for row in table])
+
+
+def flat_metrics(entry: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
+    """Dotted-path view of one controller's entry (``metrics.`` prefix dropped)."""
+    flat: dict[str, float] = {}
+    for key, value in entry.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            inner = "" if path == "metrics" else f"{path}."
+            flat.update(flat_metrics(value, inner))
+        elif isinstance(value, int | float) and not isinstance(value, bool):
+            flat[path] = float(value)
+    return flat
+
+
+def check_thresholds(doc: Mapping[str, Any], thresholds: Mapping[str, float]) -> list[str]:
+    """Return one failure line per missed threshold (``CONTROLLER.METRIC <= LIMIT``)."""
+    failures = []
+    for key, limit in thresholds.items():
+        name, metric = key.split(".", 1)
+        entry = doc["controllers"].get(name)
+        if entry is None:
+            continue  # controller not flown in this invocation (--controller)
+        value = flat_metrics(entry).get(metric)
+        if value is None:
+            failures.append(f"{key}: no such metric (have: {', '.join(flat_metrics(entry))})")
+        elif not value <= limit:
+            failures.append(f"{key} = {value:.6g} exceeds the limit {limit:.6g}")
+    return failures
+
+
+def _nan_to_none(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, Mapping):
+        return {k: _nan_to_none(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_nan_to_none(v) for v in value]
+    return value

@@ -1,0 +1,103 @@
+"""The paper's plant: the analytic Newton-Euler model integrated with RK4.
+
+Flying a scenario on this plant reproduces the paper's setting (controller model = plant, up
+to the deliberate mismatch the scenario asks for). It shares allocation, saturation, motor lag,
+wind and noise with the MuJoCo plant, so the two differ only in the physics engine.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from controllers.base import Command, State
+from controllers.model import casadi_rk4_function
+from quadsim.plants.allocation import Actuation, allocate
+from quadsim.plants.base import PlantOptions
+from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
+
+
+class AnalyticPlant:
+    """Integrates ``controllers.model.dynamics`` (compiled once with CasADi) at ``dt_s``."""
+
+    name = "analytic"
+
+    def __init__(self, options: PlantOptions) -> None:
+        self.options = options
+        self.dt_s = options.dt_s
+        self.time_s = 0.0
+        self._true = options.true_params
+        self._step = casadi_rk4_function(
+            options.dt_s, params=self._true, drag=options.true_drag, with_wind=True
+        )
+        self._gusts = Gusts(options.wind, options.dt_s, options.seed)
+        self._lag = MotorLag(options.motor_time_constant_s, options.dt_s)
+        self._noise = SensorNoise(options.noise, options.seed)
+        self._x = np.zeros(12)
+        self._cmd_speeds = np.zeros(4)
+        # Without lag or gusts the input is constant over an advance: one CasADi call runs all
+        # n steps (same SX step function, so the same arithmetic), cached per n.
+        self._held_input = options.motor_time_constant_s <= 0.0 and not any(
+            s > 0.0 for s in options.wind.gust_std_m_s
+        )
+        self._folds: dict[int, ca.Function] = {}
+
+    def reset(self, x0: State) -> State:
+        """Place the vehicle at ``x0`` with rotors spinning at the nominal hover speed."""
+        self.time_s = 0.0
+        self._x = x0.to_vector().astype(float)
+        hover = np.full(4, self.options.params.hover_rotor_speed_rad_s)
+        self._lag.reset(hover)
+        self._cmd_speeds = hover
+        self._gusts.reset()
+        self._noise.reset()
+        return State.from_vector(self._x)
+
+    def apply(self, cmd: Command) -> Actuation:
+        """Allocate ``cmd`` with the nominal mixer and hold the saturated rotor speeds."""
+        act = allocate(cmd, self.options.params)
+        self._cmd_speeds = act.rotor_speeds_rad_s
+        return act
+
+    def advance(self, n_steps: int) -> State:
+        """Integrate ``n_steps`` RK4 steps; rotors, wind and lag update once per step."""
+        if self._held_input and n_steps > 1:
+            self._x = self._advance_held(n_steps)
+        else:
+            mixer = self._true.mixer
+            kf = self._true.kf
+            x = self._x
+            for _ in range(n_steps):
+                speeds = self._lag.advance(self._cmd_speeds)
+                wrench = mixer @ (kf * speeds**2)
+                wind = self._gusts.advance()
+                x = np.asarray(self._step(x, wrench, wind)).ravel()
+            self._x = x
+        self.time_s += n_steps * self.dt_s
+        return State.from_vector(self._x)
+
+    def _advance_held(self, n_steps: int) -> np.ndarray:
+        # Lag and gusts are advanced once: with both off they return the same values every step.
+        speeds = self._lag.advance(self._cmd_speeds)
+        wind = self._gusts.advance()
+        fold = self._folds.get(n_steps)
+        if fold is None:
+            fold = self._folds[n_steps] = self._step.fold(n_steps)
+        wrench = self._true.mixer @ (self._true.kf * speeds**2)
+        return np.asarray(fold(self._x, wrench, wind)).ravel()
+
+    @property
+    def wind_w(self) -> np.ndarray:
+        """Wind the vehicle feels during the current physics step, m/s (world frame)."""
+        return self._gusts.current_w.copy()
+
+    def measure(self) -> State:
+        """True state plus sensor noise."""
+        return self._noise.apply(State.from_vector(self._x))
+
+    def rotor_speeds_rad_s(self) -> np.ndarray:
+        """Actual rotor speeds now."""
+        return self._lag.speeds.copy()
+
+    def close(self) -> None:
+        """Nothing global to release."""

@@ -1,0 +1,163 @@
+"""The plant interface, shared by the MuJoCo plant and the analytic (paper) plant.
+
+A plant holds one actuation for as many physics steps as the runner asks (zero-order hold of
+the controller's command), reports the true state, and separately the measured state that
+controllers see (with sensor noise when the scenario asks for it). Every plant-only effect
+(mismatch, motor lag, wind, noise) is configured by ``PlantOptions`` and is off by default.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Any, Protocol
+
+import numpy as np
+
+from controllers.base import Command, State
+from controllers.params import DragParams, QuadParams
+from quadsim.plants.allocation import Actuation
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class WindSpec:
+    """Air velocity seen by the vehicle: a constant mean plus seeded gusts.
+
+    Attributes:
+        mean_w: Constant wind in the world frame, m/s.
+        gust_std_m_s: Standard deviation of the gust component on each world axis, m/s.
+        gust_time_constant_s: Correlation time of the gusts (first-order Gauss-Markov), s.
+    """
+
+    mean_w: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_std_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_time_constant_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.gust_time_constant_s <= 0.0:
+            raise ValueError(f"gust_time_constant_s must be > 0, got {self.gust_time_constant_s}")
+        if min(self.gust_std_m_s) < 0.0:
+            raise ValueError(f"gust_std_m_s must be >= 0, got {list(self.gust_std_m_s)}")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class NoiseSpec:
+    """White Gaussian noise added to the state handed to controllers (standard deviations).
+
+    Attributes:
+        pos_m: On each position axis.
+        vel_m_s: On each velocity axis.
+        euler_rad: On each Euler angle.
+        omega_rad_s: On each body rate.
+    """
+
+    pos_m: float = 0.0
+    vel_m_s: float = 0.0
+    euler_rad: float = 0.0
+    omega_rad_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("pos_m", "vel_m_s", "euler_rad", "omega_rad_s"):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+
+    @property
+    def enabled(self) -> bool:
+        """Whether any channel is noisy."""
+        return any(v > 0.0 for v in (self.pos_m, self.vel_m_s, self.euler_rad, self.omega_rad_s))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PlantEffects:
+    """The plant-side settings shared by ``PlantOptions`` and a scenario's ``plant:`` section.
+
+    Attributes:
+        dt_s: Physics step, s.
+        drag: Nominal drag coefficients.
+        mass_scale: Plant mass / nominal mass (deliberate mismatch).
+        inertia_scale: Plant inertia / nominal inertia.
+        drag_scale: Plant drag / nominal drag.
+        motor_time_constant_s: First-order rotor-speed lag; 0 means instant rotors.
+        wind: Wind model (plant-side).
+        noise: Sensor noise on the measured state.
+        seed: Seed for gusts and noise; same seed, same run.
+    """
+
+    dt_s: float = 0.001
+    drag: DragParams = field(default_factory=DragParams)
+    mass_scale: float = 1.0
+    inertia_scale: float = 1.0
+    drag_scale: float = 1.0
+    motor_time_constant_s: float = 0.0
+    wind: WindSpec = field(default_factory=WindSpec)
+    noise: NoiseSpec = field(default_factory=NoiseSpec)
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.dt_s <= 0.01:
+            raise ValueError(f"dt_s must be in (0, 0.01], got {self.dt_s}")
+        for name in ("mass_scale", "inertia_scale"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if self.drag_scale < 0.0 or self.motor_time_constant_s < 0.0:
+            raise ValueError("drag_scale and motor_time_constant_s must be >= 0")
+
+    def effects(self) -> dict[str, Any]:
+        """This object's ``PlantEffects`` fields by name (to build the other subclass)."""
+        return {f.name: getattr(self, f.name) for f in fields(PlantEffects)}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PlantOptions(PlantEffects):
+    """Everything a plant needs: the effects above plus the vehicle's nominal constants.
+
+    Attributes:
+        params: Nominal vehicle constants (what the controllers believe).
+    """
+
+    params: QuadParams = field(default_factory=QuadParams)
+
+    @property
+    def true_params(self) -> QuadParams:
+        """The constants the plant really flies with."""
+        return self.params.scaled(mass_scale=self.mass_scale, inertia_scale=self.inertia_scale)
+
+    @property
+    def true_drag(self) -> DragParams:
+        """The drag the plant really has."""
+        return self.drag.scaled(self.drag_scale)
+
+
+class Plant(Protocol):
+    """A simulated quadrotor."""
+
+    dt_s: float
+    time_s: float
+
+    def reset(self, x0: State) -> State:
+        """Put the vehicle at ``x0`` (rotors at hover speed if lagged), time 0; return it."""
+        ...
+
+    def apply(self, cmd: Command) -> Actuation:
+        """Allocate and saturate ``cmd``; hold it until the next call. Return what is applied."""
+        ...
+
+    def advance(self, n_steps: int) -> State:
+        """Integrate ``n_steps`` physics steps with the held actuation; return the true state."""
+        ...
+
+    @property
+    def wind_w(self) -> np.ndarray:
+        """Wind during the current physics step, m/s, world frame, shape (3,)."""
+        ...
+
+    def measure(self) -> State:
+        """The current state as a controller sees it (true state plus sensor noise)."""
+        ...
+
+    def rotor_speeds_rad_s(self) -> np.ndarray:
+        """The rotors' actual speeds now (differs from the command under motor lag)."""
+        ...
+
+    def close(self) -> None:
+        """Release process-global resources (the MuJoCo drag callback)."""
+        ...

@@ -1,0 +1,85 @@
+"""Plant-side disturbances shared by both plants: wind gusts, motor lag and sensor noise.
+
+Each is seeded from ``PlantOptions.seed`` through its own child stream, so switching one effect
+on does not change the random numbers another one draws.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from controllers.base import State
+from quadsim.plants.base import NoiseSpec, WindSpec
+
+_WIND_STREAM = 1
+_NOISE_STREAM = 2
+
+
+class Gusts:
+    """First-order Gauss-Markov gusts on top of a mean wind, advanced once per physics step."""
+
+    def __init__(self, spec: WindSpec, dt_s: float, seed: int) -> None:
+        self._mean = np.asarray(spec.mean_w, dtype=float)
+        self._std = np.asarray(spec.gust_std_m_s, dtype=float)
+        self._decay = math.exp(-dt_s / spec.gust_time_constant_s)
+        self._seed = seed
+        self.reset()
+
+    def reset(self) -> None:
+        """Restart the gust sequence from the seed (same seed, same gusts)."""
+        self._rng = np.random.default_rng([self._seed, _WIND_STREAM])
+        self._gust = np.zeros(3)
+        self.current_w = self._mean.copy()
+
+    @property
+    def active(self) -> bool:
+        """Whether there is any wind at all."""
+        return bool(np.any(self._mean != 0.0) or np.any(self._std > 0.0))
+
+    def advance(self) -> np.ndarray:
+        """Step the gust state and return the wind for the coming physics step, m/s."""
+        if np.any(self._std > 0.0):
+            # Exact discretisation keeps the stationary standard deviation at gust_std_m_s.
+            drive = self._std * math.sqrt(1.0 - self._decay**2)
+            self._gust = self._decay * self._gust + drive * self._rng.standard_normal(3)
+        self.current_w = self._mean + self._gust
+        return self.current_w
+
+
+class MotorLag:
+    """Exact first-order lag of rotor speeds toward their command; tau = 0 means instant."""
+
+    def __init__(self, time_constant_s: float, dt_s: float) -> None:
+        self._alpha = 0.0 if time_constant_s <= 0.0 else math.exp(-dt_s / time_constant_s)
+        self.speeds = np.zeros(4)
+
+    def reset(self, speeds_rad_s: np.ndarray) -> None:
+        """Set the rotors' actual speeds."""
+        self.speeds = np.asarray(speeds_rad_s, dtype=float).copy()
+
+    def advance(self, command_rad_s: np.ndarray) -> np.ndarray:
+        """Move one physics step toward ``command_rad_s``; return the new actual speeds."""
+        self.speeds = command_rad_s + self._alpha * (self.speeds - command_rad_s)
+        return self.speeds
+
+
+class SensorNoise:
+    """Additive white Gaussian noise on the state a controller receives."""
+
+    def __init__(self, spec: NoiseSpec, seed: int) -> None:
+        self._spec = spec
+        self._std = np.repeat([spec.pos_m, spec.vel_m_s, spec.euler_rad, spec.omega_rad_s], 3)
+        self._seed = seed
+        self.reset()
+
+    def reset(self) -> None:
+        """Restart the noise sequence from the seed."""
+        self._rng = np.random.default_rng([self._seed, _NOISE_STREAM])
+
+    def apply(self, x: State) -> State:
+        """Return ``x`` with noise added (``x`` itself when noise is off)."""
+        if not self._spec.enabled:
+            return x
+        return State.from_vector(x.to_vector() + self._std * self._rng.standard_normal(12))

@@ -1,0 +1,296 @@
+"""The MuJoCo plant: the MJCF quadrotor flown by MuJoCo, same interface as the analytic plant.
+
+``controllers.params.QuadParams`` stays the one source of truth: after compiling the MJCF the
+plant writes mass, inertia (the exact Table III Iz = 0.0307, which the compiler's triangle rule
+rejects), inertial frame, rotor sites, gear, thrust range, gravity and timestep into the model
+and calls ``mj_setConst``. What the file itself said is kept in ``file_properties`` so
+``quadsim validate-model`` can show both. The integrator and anything else in the file are left
+as they are: parity against the analytic model is what tells whether they are right.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+
+import mujoco
+import numpy as np
+
+from controllers.base import Command, State
+from controllers.params import QuadParams
+from quadsim.errors import ModelError
+from quadsim.paths import default_model_path
+from quadsim.plants import drag
+from quadsim.plants.allocation import Actuation, allocate
+from quadsim.plants.base import PlantOptions
+from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
+
+_BAD_STATE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+
+
+@dataclass(frozen=True, slots=True)
+class ModelProperties:
+    """Vehicle constants as a compiled model holds them.
+
+    Attributes:
+        mass_kg: Mass of the free body.
+        inertia_kgm2: Principal inertia (Ix, Iy, Iz).
+        rotor_positions_b: Rotor sites in the body frame, shape (4, 3), m.
+        yaw_moment_per_thrust_m: gear[5] of each actuator, shape (4,) (signed km/kf).
+        thrust_max_n: Upper ctrlrange of each actuator, shape (4,).
+        timestep_s: Physics step.
+        integrator: MuJoCo integrator name (``RK4``, ``EULER``, ...).
+    """
+
+    mass_kg: float
+    inertia_kgm2: tuple[float, float, float]
+    rotor_positions_b: np.ndarray
+    yaw_moment_per_thrust_m: np.ndarray
+    thrust_max_n: np.ndarray
+    timestep_s: float
+    integrator: str
+
+
+def euler_zyx_to_quat_wxyz(euler_rad: np.ndarray) -> np.ndarray:
+    """Quaternion (w, x, y, z) of the ZYX rotation Rz(psi) Ry(theta) Rx(phi).
+
+    Args:
+        euler_rad: (phi, theta, psi), rad.
+    """
+    quat = np.zeros(4)
+    phi, theta, psi = (float(a) for a in euler_rad)
+    mujoco.mju_euler2Quat(quat, np.array([psi, theta, phi]), "zyx")
+    return quat
+
+
+def quat_wxyz_to_euler_zyx(quat_wxyz: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (phi, theta, psi) of a unit quaternion; NaN in, NaN out, no exception.
+
+    Args:
+        quat_wxyz: (w, x, y, z); normalised here, so MuJoCo's slightly off-unit values are fine.
+    """
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
+    phi = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    # Clip keeps asin defined when rounding pushes the argument past +/-1 at gimbal lock.
+    theta = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    psi = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.array([phi, theta, psi])
+
+
+def load_quadrotor_model(path: Path) -> mujoco.MjModel:
+    """Compile ``path`` and check that it is a quadrotor this plant can fly.
+
+    Raises:
+        ModelError: Missing or unreadable file, MJCF that does not compile, or a model that is
+            not one free body driven by four site motors.
+    """
+    if not path.is_file():
+        raise ModelError(f"{path}: model file not found (expected an MJCF quadrotor .xml)")
+    try:
+        with drag.callback_suspended():
+            model = mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        reason = " ".join(str(exc).split())
+        raise ModelError(f"{path}: MJCF does not compile: {reason}") from None
+    _check_structure(path, model)
+    return model
+
+
+def _check_structure(path: Path, m: mujoco.MjModel) -> None:
+    free = mujoco.mjtJoint.mjJNT_FREE
+    if m.njnt != 1 or m.jnt_type[0] != free:
+        raise ModelError(f"{path}: expected exactly one joint, a free joint; found {m.njnt}")
+    body = int(m.jnt_bodyid[0])
+    others = [b for b in range(1, m.nbody) if b != body and m.body_mass[b] > 0.0]
+    if others:
+        raise ModelError(f"{path}: only the free body may carry mass; put it in one <inertial>")
+    if m.nu != 4:
+        raise ModelError(f"{path}: expected 4 rotor actuators, found {m.nu}")
+    for i in range(4):
+        plain = (
+            m.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_SITE
+            and m.site_bodyid[m.actuator_trnid[i, 0]] == body
+            and m.actuator_dyntype[i] == mujoco.mjtDyn.mjDYN_NONE
+            and m.actuator_gaintype[i] == mujoco.mjtGain.mjGAIN_FIXED
+            and m.actuator_gainprm[i, 0] == 1.0
+            and m.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_NONE
+        )
+        if not plain:
+            raise ModelError(
+                f"{path}: actuator {i} must be a <motor> on a site of the free body "
+                "(ctrl = thrust in N, no dynamics, gain 1, no bias)"
+            )
+
+
+def read_properties(m: mujoco.MjModel) -> ModelProperties:
+    """What the compiled model ``m`` holds now (call before and after overriding)."""
+    body = int(m.jnt_bodyid[0])
+    sites = m.actuator_trnid[:, 0]
+    return ModelProperties(
+        mass_kg=float(m.body_mass[body]),
+        inertia_kgm2=tuple(float(v) for v in m.body_inertia[body]),
+        rotor_positions_b=m.site_pos[sites].copy(),
+        yaw_moment_per_thrust_m=m.actuator_gear[:, 5].copy(),
+        thrust_max_n=m.actuator_ctrlrange[:, 1].copy(),
+        timestep_s=float(m.opt.timestep),
+        integrator=mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_"),
+    )
+
+
+def _override_from_params(m: mujoco.MjModel, p: QuadParams, dt_s: float) -> None:
+    body = int(m.jnt_bodyid[0])
+    m.body_mass[body] = p.mass_kg
+    m.body_inertia[body] = p.inertia_kgm2
+    # Body frame = centre of mass = principal axes, as the analytic model assumes.
+    m.body_ipos[body] = 0.0
+    m.body_iquat[body] = (1.0, 0.0, 0.0, 0.0)
+    sites = m.actuator_trnid[:, 0]
+    m.site_pos[sites] = p.rotor_positions_b
+    m.site_quat[sites] = (1.0, 0.0, 0.0, 0.0)
+    m.actuator_gear[:] = 0.0
+    m.actuator_gear[:, 2] = 1.0
+    m.actuator_gear[:, 5] = p.yaw_moment_per_thrust_m * p.rotor_yaw_signs
+    m.actuator_ctrllimited[:] = 1
+    m.actuator_ctrlrange[:] = (0.0, p.rotor_thrust_max_n)
+    m.opt.gravity[:] = (0.0, 0.0, -p.gravity_m_s2)
+    m.opt.timestep = dt_s
+    # A blown-up state must reach the runner as NaN, not be silently reset to qpos0.
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+
+
+class MujocoPlant:
+    """Flies ``models/quadrotor.xml`` (or a user MJCF) with the plant-only effects of options."""
+
+    name = "mujoco"
+
+    def __init__(self, options: PlantOptions, model_path: Path | None = None) -> None:
+        self.options = options
+        self.dt_s = options.dt_s
+        self.time_s = 0.0
+        self.model_path = Path(model_path) if model_path is not None else default_model_path()
+        self._true = options.true_params
+        self.model = load_quadrotor_model(self.model_path)
+        self.file_properties = read_properties(self.model)
+        _override_from_params(self.model, self._true, options.dt_s)
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_setConst(self.model, self.data)
+        self._body = int(self.model.jnt_bodyid[0])
+        self._gusts = Gusts(options.wind, options.dt_s, options.seed)
+        self._lag = MotorLag(options.motor_time_constant_s, options.dt_s)
+        self._noise = SensorNoise(options.noise, options.seed)
+        self._gusty = any(s > 0.0 for s in options.wind.gust_std_m_s)
+        self._lagged = options.motor_time_constant_s > 0.0
+        self._cmd_speeds = np.zeros(4)
+        self._bad = False
+        true_drag = options.true_drag
+        has_drag = any(c != 0.0 for c in (*true_drag.linear_n_s_m, *true_drag.rotational_nm_s_rad))
+        # Registered last: nothing above may fail while the global callback points at us.
+        self._drag = drag.register(self.model, true_drag, body_id=self._body) if has_drag else None
+        # Safety net for a plant dropped without close(): unregister when it is collected.
+        self._finalizer = weakref.finalize(self, drag.unregister, self._drag) if has_drag else None
+
+    def compiled_properties(self) -> ModelProperties:
+        """Mass, inertia, rotors and step as the plant flies them (after the overrides)."""
+        return read_properties(self.model)
+
+    def reset(self, x0: State) -> State:
+        """Place the vehicle at ``x0`` with rotors at the nominal hover speed, time 0."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[0:3] = x0.pos_w
+        self.data.qpos[3:7] = euler_zyx_to_quat_wxyz(x0.euler_rad)
+        self.data.qvel[0:3] = x0.vel_w
+        self.data.qvel[3:6] = x0.omega_b
+        hover = np.full(4, self.options.params.hover_rotor_speed_rad_s)
+        self._lag.reset(hover)
+        self._cmd_speeds = hover
+        self._gusts.reset()
+        self._noise.reset()
+        self._set_wind(self._gusts.current_w)
+        self.time_s = 0.0
+        self._bad = False
+        mujoco.mj_forward(self.model, self.data)
+        return self._state()
+
+    def apply(self, cmd: Command) -> Actuation:
+        """Allocate ``cmd`` with the nominal mixer and hold the saturated rotor speeds."""
+        act = allocate(cmd, self.options.params)
+        self._cmd_speeds = act.rotor_speeds_rad_s
+        return act
+
+    def advance(self, n_steps: int) -> State:
+        """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
+        m, d = self.model, self.data
+        before = self._warning_count()
+        if not self._lagged and not self._gusty:
+            # Nothing changes between steps: one C call (lag and gusts advanced once keep
+            # their bookkeeping identical to the per-step path).
+            self._set_ctrl(self._lag.advance(self._cmd_speeds))
+            self._set_wind(self._gusts.advance())
+            mujoco.mj_step(m, d, nstep=n_steps)
+        else:
+            for _ in range(n_steps):
+                self._set_ctrl(self._lag.advance(self._cmd_speeds))
+                self._set_wind(self._gusts.advance())
+                mujoco.mj_step(m, d)
+        self._bad = self._bad or self._warning_count() > before
+        self.time_s += n_steps * self.dt_s
+        return self._state()
+
+    @property
+    def wind_w(self) -> np.ndarray:
+        """Wind the vehicle feels during the current physics step, m/s (world frame)."""
+        return self._gusts.current_w.copy()
+
+    def measure(self) -> State:
+        """True state plus sensor noise."""
+        return self._noise.apply(self._state())
+
+    def rotor_speeds_rad_s(self) -> np.ndarray:
+        """Actual rotor speeds now."""
+        return self._lag.speeds.copy()
+
+    def close(self) -> None:
+        """Unregister the drag callback (idempotent)."""
+        if self._finalizer is not None:
+            self._finalizer()  # runs drag.unregister once, however often close() is called
+        self._drag = None
+
+    def __enter__(self) -> MujocoPlant:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def _set_ctrl(self, speeds_rad_s: np.ndarray) -> None:
+        self.data.ctrl[:] = self._true.kf * speeds_rad_s**2
+
+    def _set_wind(self, wind_w: np.ndarray) -> None:
+        if self._drag is not None:
+            self._drag.wind_w[:] = wind_w
+
+    def _warning_count(self) -> int:
+        return sum(int(self.data.warning[w].number) for w in _BAD_STATE_WARNINGS)
+
+    def _state(self) -> State:
+        d = self.data
+        if self._bad:
+            # MuJoCo flagged a non-finite or huge value: report it as such, the runner decides.
+            return State.from_vector(np.full(12, math.nan))
+        return State(
+            d.qpos[0:3].copy(),
+            d.qvel[0:3].copy(),
+            quat_wxyz_to_euler_zyx(d.qpos[3:7]),
+            d.qvel[3:6].copy(),
+        )

@@ -1,0 +1,1 @@
+"""Rerun recordings of finished runs; nothing here is needed to fly."""

@@ -1,0 +1,1 @@
+"""Scenario files: schema, loading and overrides, controller plug-ins and trajectories."""

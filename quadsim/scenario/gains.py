@@ -1,0 +1,47 @@
+"""Shipped PD gain files by name: ``gains: table1_helical`` works from any scenario file.
+
+The shipped files are ``scenarios/gains/pd_NAME.yaml``; a name is the file's stem without the
+``pd_`` prefix. Anything that looks like a path (a ``.yaml`` suffix or a ``/``) is a path,
+relative to the scenario file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from quadsim.paths import data_dir
+
+# Table I has one column per paper trajectory: the start of the tuner on each.
+TABLE1_GAINS = {"helix": "table1_helical", "lissajous": "table1_lissajous"}
+
+_PREFIX = "pd_"
+
+
+def shipped_gains() -> dict[str, Path]:
+    """Name -> file of every shipped gain file."""
+    folder = data_dir("scenarios") / "gains"
+    return {p.stem.removeprefix(_PREFIX): p for p in sorted(folder.glob(f"{_PREFIX}*.yaml"))}
+
+
+def is_gain_name(value: str) -> bool:
+    """True when ``value`` is a bare name rather than a path."""
+    return not (value.endswith((".yaml", ".yml")) or "/" in value or "\\" in value)
+
+
+def resolve_gains(value: str, base_dir: Path) -> Path:
+    """The gain file a scenario's ``gains:`` value names.
+
+    Args:
+        value: A shipped name (``table1_helical``) or a path.
+        base_dir: The scenario file's folder, for relative paths.
+
+    Raises:
+        KeyError: A bare name that is not shipped; the message lists the shipped names.
+    """
+    if is_gain_name(value):
+        files = shipped_gains()
+        if value not in files:
+            raise KeyError(f"unknown gain name {value!r}; shipped: {', '.join(files)}")
+        return files[value]
+    path = Path(value)
+    return path if path.is_absolute() else base_dir / path

@@ -1,0 +1,48 @@
+"""``nmpc``: the paper's fixed-weight NMPC (eq. 14-19, Table II), real-time or converged."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from controllers.nmpc.config import NMPCConfig
+from controllers.nmpc.controller import NMPC
+from controllers.params import DragParams, QuadParams
+from quadsim.errors import ScenarioError
+from quadsim.scenario.plugins._registry import register
+from quadsim.scenario.schema import build
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class NMPCEntry:
+    """Scenario keys of an ``nmpc`` entry: ``config:`` holds any ``NMPCConfig`` field."""
+
+    config: NMPCConfig = field(default_factory=NMPCConfig)
+
+
+@register("nmpc")
+class NMPCPlugin:
+    """Fixed-weight NMPC of the paper; wrench output (key: config, see docs/nmpc.md)."""
+
+    @staticmethod
+    def validate(body: dict, *, source: str, where: str, base_dir: Path) -> NMPCConfig:
+        """Check the keys and every ``NMPCConfig`` value."""
+        return build(NMPCEntry, body, source=source, where=where).config
+
+    @staticmethod
+    def make(
+        config: NMPCConfig, *, params: QuadParams, drag: DragParams, control_period_s: float
+    ) -> NMPC:
+        """Build (and compile, or load from the cache) the controller."""
+        if abs(config.ts_s - control_period_s) > 1e-12:
+            raise ScenarioError(
+                f"nmpc config.ts_s ({config.ts_s}) must equal control_period_s "
+                f"({control_period_s}): the warm start shifts the plan by one control period"
+            )
+        return NMPC(config, params, drag)
+
+    @staticmethod
+    def describe(config: NMPCConfig) -> dict[str, Any]:
+        """The configuration, for reports."""
+        return {k: (v.value if hasattr(v, "value") else v) for k, v in asdict(config).items()}

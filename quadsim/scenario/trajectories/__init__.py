@@ -1,0 +1,19 @@
+"""Reference trajectories as plug-ins: one module per kind, registered by name.
+
+A new trajectory is one new file in this package: a frozen dataclass whose fields are the YAML
+keys, decorated with ``@register("name")``, with a vectorised ``sample(t_s)`` giving analytic
+position, velocity and acceleration. Modules here are imported automatically.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+
+from quadsim.scenario.trajectories._registry import TRAJECTORIES, register
+
+for _module in pkgutil.iter_modules(__path__):
+    if not _module.name.startswith("_"):
+        importlib.import_module(f"{__name__}.{_module.name}")
+
+__all__ = ["TRAJECTORIES", "register"]

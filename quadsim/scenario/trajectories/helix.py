@@ -1,0 +1,44 @@
+"""Helical climb (paper Section IV-A): a circle in x-y while climbing at constant speed.
+
+The paper's helix is ``x = 3 cos(0.01 t), y = 3 sin(0.01 t), z = 0.5 t``. With 0.01 rad/s the
+80 s run covers 0.8 rad, not a full loop as the text says; the rate is kept and stated
+(docs/paper-deviations.md, item 5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.base import ReferenceSamples
+from quadsim.scenario.trajectories._registry import circular_xy, constant_yaw, register, require
+
+
+@register("helix")
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Helix:
+    """``p(t) = c + [R cos(w t + phase), R sin(w t + phase), z0 + vz t]``."""
+
+    radius_m: float = 3.0
+    angular_rate_rad_s: float = 0.01
+    climb_rate_m_s: float = 0.5
+    center_w: tuple[float, float] = (0.0, 0.0)
+    z0_m: float = 0.0
+    phase_rad: float = 0.0
+    yaw_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        require(self.radius_m > 0.0, f"radius_m must be > 0, got {self.radius_m}")
+
+    def sample(self, t_s: np.ndarray) -> ReferenceSamples:
+        """Analytic position, velocity and acceleration at ``t_s``."""
+        t = np.asarray(t_s, dtype=float)
+        pos, vel, acc = circular_xy(
+            t, self.radius_m, self.angular_rate_rad_s, self.phase_rad, self.center_w
+        )
+        zero = np.zeros_like(t)
+        pos.append(self.z0_m + self.climb_rate_m_s * t)
+        vel.append(zero + self.climb_rate_m_s)
+        acc.append(zero)
+        return constant_yaw(t, pos, vel, acc, self.yaw_rad)

@@ -1,0 +1,1 @@
+"""The paper study: its runs, its printed tables, its claims, its report and figures."""

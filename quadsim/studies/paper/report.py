@@ -1,0 +1,313 @@
+"""``report.md`` for ``quadsim paper``: tables beside the paper's, claims, mismatch, provenance."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import platform
+import sys
+from collections.abc import Mapping, Sequence
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from quadsim.analysis.report import AXIS_METRICS
+from quadsim.studies.paper.claims import reduction_cases, same_nmpc_config, summarise
+from quadsim.studies.paper.published import paper_values
+from quadsim.studies.paper.study import PLANTS, STUDIES, PaperStudy
+
+PACKAGES = ("quadsim", "mujoco", "casadi", "numpy", "scipy", "rerun-sdk", "daqp", "pyyaml")
+
+
+def _f(value: Any) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "never" if value is not None else "-"
+    return f"{value:.4g}"
+
+
+def _rel(ours: Any, paper: Any) -> str:
+    if ours is None or paper in (None, 0) or not math.isfinite(float(ours)):
+        return "-"
+    change = 100.0 * (float(ours) / float(paper) - 1.0)
+    return "0 %" if abs(change) < 0.5 else f"{change:+.0f} %"
+
+
+def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def _controllers(doc: Mapping[str, Any]) -> list[str]:
+    return list(doc["controllers"])
+
+
+def _paper_twin(doc: Mapping[str, Any], column: str) -> str | None:
+    """Our controller set beside the paper's ``column`` (``nmpc`` or ``pd``), if any."""
+    return next((n for n, e in doc["controllers"].items() if e.get("paper_column") == column), None)
+
+
+def table_vi(study: PaperStudy) -> str:
+    """ISE and ITAE per trajectory and plant, the paper's beside, relative difference."""
+    ctrls = list(
+        dict.fromkeys(c for r in study.runs if r.study in STUDIES for c in r.doc["controllers"])
+    )
+    rows = []
+    for name in STUDIES:
+        paper = paper_values(name)
+        for plant in PLANTS:
+            run = study.find(name, plant)
+            if run is None:
+                continue
+            for metric in ("ise", "itae"):
+                entries = run.doc["controllers"]
+                cells = [name, plant, metric.upper()]
+                cells += [_f(entries[c]["metrics"][metric]) if c in entries else "-" for c in ctrls]
+                for column in ("nmpc", "pd"):
+                    ref = paper.get(column, {}).get(metric)
+                    twin = _paper_twin(run.doc, column)
+                    ours = entries[twin]["metrics"][metric] if twin else None
+                    cells += [_f(ref), _rel(ours, ref) if twin else "-"]
+                rows.append(cells)
+    header = [
+        "trajectory",
+        "plant",
+        "metric",
+        *ctrls,
+        "paper NMPC",
+        "nmpc vs paper",
+        "paper PD",
+        "pd vs paper",
+    ]
+    return _md_table(header, rows)
+
+
+def axis_tables(study: PaperStudy, name: str) -> str:
+    """Table IV (helical) or V (Lissajous) per plant, with the paper's values."""
+    paper = paper_values(name)
+    parts = []
+    for plant in ("analytic", "mujoco"):
+        run = study.find(name, plant)
+        if run is None:
+            continue
+        ctrls = _controllers(run.doc)
+        rows = []
+        for axis in "xyz":
+            for key, label in AXIS_METRICS:
+                cells = [axis.upper(), label]
+                cells += [
+                    _f(run.doc["controllers"][c]["metrics"]["axes"][axis][key]) for c in ctrls
+                ]
+                cells += [
+                    _f(paper.get(p, {}).get("axes", {}).get(axis, {}).get(key))
+                    for p in ("nmpc", "pd")
+                ]
+                rows.append(cells)
+        parts.append(
+            f"**{plant} plant**\n\n"
+            + _md_table(["axis", "metric", *ctrls, "paper NMPC", "paper PD"], rows)
+        )
+    return "\n\n".join(parts)
+
+
+def claims_section(study: PaperStudy) -> str:
+    """The headline claims checked case by case, then per plant."""
+    docs = {(r.study, r.plant): r.doc for r in study.runs if r.study in STUDIES}
+    cases = reduction_cases(docs)
+    rows = [
+        [
+            c.metric.upper(),
+            c.study,
+            c.plant,
+            c.pd_name,
+            _f(c.nmpc),
+            _f(c.pd),
+            "-" if math.isnan(c.reduction_pct) else f"{c.reduction_pct:.1f} %",
+            f">= {c.claimed_min_pct:g} %",
+            c.verdict,
+        ]
+        for c in cases
+    ]
+    lines = [
+        _md_table(
+            [
+                "metric",
+                "trajectory",
+                "plant",
+                "against",
+                "NMPC",
+                "PD",
+                "reduction",
+                "paper claims",
+                "verdict",
+            ],
+            rows,
+        ),
+        "",
+    ]
+    for metric, claim in (
+        ("ise", "NMPC lowers ISE by 53-99.6 %"),
+        ("itae", "NMPC lowers ITAE by 82.5-98.5 %"),
+    ):
+        for pd_name in ("pd", "pd_tuned"):
+            verdict = summarise(cases, metric, pd_name)
+            if verdict:
+                text = "; ".join(f"{plant}: {v}" for plant, v in verdict.items())
+                lines.append(f"- *{claim}* against `{pd_name}`: {text}.")
+    configs = [
+        r.doc["controllers"]["nmpc"]["config"]
+        for r in study.runs
+        if r.study in STUDIES and "nmpc" in r.doc["controllers"]
+    ]
+    same = same_nmpc_config(configs)
+    beats = all(c.reduction_pct > 0 for c in cases if c.pd_name == "pd")
+    lines.append(
+        f"- *One NMPC tuning for both trajectories*: {'holds' if same else 'not met'} "
+        f"(identical NMPC configuration in every run: {same}; NMPC below the Table I PD "
+        f"on every ISE/ITAE case: {beats})."
+    )
+    return "\n".join(lines)
+
+
+def mismatch_section(study: PaperStudy) -> str:
+    """How each metric moves from the analytic plant to MuJoCo, and under wind and mismatch."""
+    rows = []
+    for name in STUDIES:
+        a, m = study.find(name, "analytic"), study.find(name, "mujoco")
+        if a is None or m is None:
+            continue
+        for ctrl in _controllers(m.doc):
+            ea, em = a.doc["controllers"][ctrl], m.doc["controllers"][ctrl]
+            for metric in ("ise", "itae", "rmse_m", "max_error_m"):
+                va, vm = ea["metrics"][metric], em["metrics"][metric]
+                rows.append([name, ctrl, metric, _f(va), _f(vm), _rel(vm, va)])
+    changes = [abs(float(r[5].replace(" %", ""))) for r in rows if r[5] != "-"]
+    largest = f"{max(changes):.0f} %" if changes else "-"
+    parts = [
+        "Analytic plant (the controllers' own model) against MuJoCo (an independent engine):",
+        "",
+        _md_table(["trajectory", "controller", "metric", "analytic", "MuJoCo", "change"], rows),
+        "",
+        f"Largest change above: {largest} (rounded). With nominal parameters MuJoCo reproduces "
+        "the analytic model to round-off (`quadsim validate-model`), so the nominal closed loops "
+        "agree; mismatch comes from the declared plant effects below.",
+    ]
+    windy, nominal = study.find("wind_mismatch", "mujoco"), study.find("helical", "mujoco")
+    if windy is not None:
+        rows = []
+        for ctrl, entry in windy.doc["controllers"].items():
+            base = nominal.doc["controllers"].get(ctrl) if nominal else None
+            for metric in ("ise", "itae", "rmse_m"):
+                v = entry["metrics"][metric]
+                b = base["metrics"][metric] if base else None
+                rows.append([ctrl, entry["status"], metric, _f(b), _f(v), _rel(v, b) if b else "-"])
+        parts += [
+            "",
+            f"Wind and mismatch (`{windy.scenario.source}`: "
+            f"{windy.scenario.description}) against the nominal helix on MuJoCo:",
+            "",
+            _md_table(
+                ["controller", "status", "metric", "nominal", "wind+mismatch", "change"], rows
+            ),
+        ]
+    return "\n".join(parts)
+
+
+def reading_section(study: PaperStudy, *, after_s: float = 10.0) -> str:
+    """Where the integral errors accrue: the share of ITAE after the initial transient."""
+    lines = []
+    for name in STUDIES:
+        run = study.find(name, "mujoco") or study.find(name, "analytic")
+        if run is None:
+            continue
+        for result in run.results:
+            log = result.log
+            norm = np.linalg.norm(log.ref[:, 0:3] - log.x[:, 0:3], axis=1)
+            late = log.t_s >= after_s
+            total = np.trapezoid(log.t_s * norm, log.t_s)
+            tail = np.trapezoid((log.t_s * norm)[late], log.t_s[late]) if late.sum() > 1 else 0.0
+            share = 100.0 * tail / total if total > 0 else float("nan")
+            mean_late = float(norm[late].mean()) if late.any() else float("nan")
+            lines.append(
+                f"- {name}, `{result.spec.name}`: {share:.0f} % of ITAE accrues after "
+                f"t = {after_s:g} s, where the mean error is {mean_late:.4g} m."
+            )
+    intro = (
+        "ITAE weights late errors by time, so on an 80 s run a steady tracking lag of a few "
+        "millimetres outweighs the initial transient; ISE is dominated by the transient. "
+        "The Lissajous reference starts at the vehicle (no initial step), so its errors are "
+        "small on our bench; the paper's much larger Lissajous figures cannot be "
+        "reconstructed from what it states."
+    )
+    return "\n".join([intro, "", *lines])
+
+
+def provenance_section(study: PaperStudy) -> str:
+    """Versions, scenario files and their hashes, seeds, machine, wall time."""
+    versions = []
+    for pkg in PACKAGES:
+        try:
+            versions.append(f"{pkg} {metadata.version(pkg)}")
+        except metadata.PackageNotFoundError:
+            versions.append(f"{pkg} (not installed)")
+    files = sorted({Path(r.scenario.source) for r in study.runs})
+    lines = [
+        f"- versions: {', '.join(versions)}, Python {sys.version.split()[0]}",
+        f"- machine: {platform.platform()}, {platform.machine()}, {os.cpu_count()} cores",
+        f"- study wall time: {study.wall_s:.1f} s",
+    ]
+    for path in files:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+        seeds = sorted(
+            {r.scenario.plant.seed for r in study.runs if Path(r.scenario.source) == path}
+        )
+        lines.append(f"- scenario `{path.name}` sha256 {digest}..., plant seed(s) {seeds}")
+    for name, path in study.tuned_gain_files.items():
+        lines.append(f"- tuned PD gains for {name}: `{path}` (from `--tune`)")
+    return "\n".join(lines)
+
+
+def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
+    """The whole ``report.md``."""
+    parts = [
+        "# quadsim: the paper's study re-run",
+        "",
+        "Ours computed by this bench; columns marked *paper* are the values printed in the "
+        "paper (Tables IV-VI), copied into `quadsim/studies/paper/tables.yaml`. `pd` uses "
+        "Table I gains (the paper's optimised PD); `pd_tuned` uses gains from our own "
+        "`quadsim tune-pd`. Metric definitions: `docs/metrics.md`.",
+        "",
+        "## Table VI: ISE and ITAE",
+        "",
+        table_vi(study),
+        "",
+        "## Table IV: helical trajectory",
+        "",
+        axis_tables(study, "helical"),
+        "",
+        "## Table V: Lissajous trajectory",
+        "",
+        axis_tables(study, "lissajous"),
+        "",
+        "## The paper's claims",
+        "",
+        claims_section(study),
+        "",
+        "## Reading the numbers",
+        "",
+        reading_section(study),
+        "",
+        "## Model mismatch",
+        "",
+        mismatch_section(study),
+        "",
+        "## Figures",
+        "",
+    ]
+    parts += [f"![{key}]({path.name})" for key, path in figures.items()]
+    for name, text in study.tuning_summaries.items():
+        parts += ["", f"### tune-pd {name}", "", "```", text, "```"]
+    parts += ["", "## Provenance", "", provenance_section(study), ""]
+    return "\n".join(parts)

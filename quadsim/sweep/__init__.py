@@ -1,0 +1,1 @@
+"""Robustness sweeps: sweep files, work units, executors (local, Dask), runs table, summary."""
