@@ -2,7 +2,7 @@
 
 The same function body evaluates on numpy arrays (for the analytic plant and for tests) and on
 CasADi symbols (for the NMPC prediction and the PD tuner's gradients): the few operations it
-needs are looked up from a tiny shim chosen by the argument type.
+needs come from ``controllers.ops``, chosen by the argument type.
 
 Corrections to the paper's printed equations (``docs/paper-deviations.md``, item 2): the rotation
 matrix is the standard ZYX one (entry (1,3) has ``+ s(phi) s(psi)``), rotational dynamics are
@@ -16,28 +16,20 @@ body rates); input ``u = [Fz Tx Ty Tz]`` (collective thrust along body z, body t
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from types import SimpleNamespace
 from typing import Any
 
 import casadi as ca
-import numpy as np
 
+from controllers.ops import ops_for
 from controllers.params import DragParams, QuadParams
 
 NX = 12
 NU = 4
 
-_NUMPY_OPS = SimpleNamespace(sin=np.sin, cos=np.cos, tan=np.tan, stack=lambda xs: np.array(xs))
-_CASADI_OPS = SimpleNamespace(sin=ca.sin, cos=ca.cos, tan=ca.tan, stack=lambda xs: ca.vertcat(*xs))
-
-
-def _ops_for(x: Any) -> SimpleNamespace:
-    return _CASADI_OPS if isinstance(x, ca.SX | ca.MX | ca.DM) else _NUMPY_OPS
-
 
 def rotation_body_to_world(phi: Any, theta: Any, psi: Any) -> list[list[Any]]:
     """ZYX rotation matrix R = Rz(psi) Ry(theta) Rx(phi), as nested rows (numpy or CasADi)."""
-    ops = _ops_for(phi)
+    ops = ops_for(phi)
     cf, sf = ops.cos(phi), ops.sin(phi)
     ct, st = ops.cos(theta), ops.sin(theta)
     cp, sp = ops.cos(psi), ops.sin(psi)
@@ -46,6 +38,18 @@ def rotation_body_to_world(phi: Any, theta: Any, psi: Any) -> list[list[Any]]:
         [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
         [-st, sf * ct, cf * ct],
     ]
+
+
+def euler_rates(euler: Sequence[Any], omega_b: Sequence[Any]) -> list[Any]:
+    """ZYX Euler-angle rates [phi_dot, theta_dot, psi_dot] from body rates [p, q, r].
+
+    Singular at theta = +-pi/2 (gimbal lock), like any Euler parametrisation.
+    """
+    ops = ops_for(*euler, *omega_b)
+    phi, theta = euler[0], euler[1]
+    p, q, r = omega_b
+    sf, cf, tt = ops.sin(phi), ops.cos(phi), ops.tan(theta)
+    return [p + sf * tt * q + cf * tt * r, cf * q - sf * r, (sf * q + cf * r) / ops.cos(theta)]
 
 
 def dynamics(
@@ -68,7 +72,7 @@ def dynamics(
     Returns:
         x_dot with the type of ``x`` (numpy array or CasADi column).
     """
-    ops = _ops_for(x)
+    ops = ops_for(x)
     phi, theta, psi = x[6], x[7], x[8]
     p, q, r = x[9], x[10], x[11]
     rot = rotation_body_to_world(phi, theta, psi)
@@ -85,13 +89,7 @@ def dynamics(
     acc = [(rot[i][2] * fz + drag_w[i]) / m for i in range(3)]
     acc[2] = acc[2] - params.gravity_m_s2
 
-    sf, cf = ops.sin(phi), ops.cos(phi)
-    tt, ct = ops.tan(theta), ops.cos(theta)
-    euler_dot = [
-        p + sf * tt * q + cf * tt * r,
-        cf * q - sf * r,
-        (sf * q + cf * r) / ct,
-    ]
+    euler_dot = euler_rates([phi, theta, psi], [p, q, r])
 
     crx, cry, crz = drag.rotational_nm_s_rad
     omega_dot = [

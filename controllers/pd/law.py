@@ -18,11 +18,12 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
-import casadi as ca
 import numpy as np
 import yaml
 
 from controllers.base import Command, CommandKind, SolverStatus, State, Trajectory
+from controllers.model import euler_rates
+from controllers.ops import ops_for
 from controllers.params import QuadParams
 
 # Eq. (13)'s order of the gain vector K.
@@ -37,18 +38,6 @@ MIXER_EQ7 = ((1, -1, 1, 1), (1, 1, 1, -1), (1, 1, -1, 1), (1, -1, -1, -1))
 
 # Layout of one reference sample for the law: position (3), velocity (3), yaw, yaw rate.
 REF_SIZE = 8
-
-_NUMPY_OPS = SimpleNamespace(
-    sin=np.sin, cos=np.cos, tan=np.tan, atan2=np.arctan2, fmin=np.minimum, fmax=np.maximum
-)
-_CASADI_OPS = SimpleNamespace(
-    sin=ca.sin, cos=ca.cos, tan=ca.tan, atan2=ca.atan2, fmin=ca.fmin, fmax=ca.fmax
-)
-
-
-def _ops_for(*args: Any) -> SimpleNamespace:
-    symbolic = any(isinstance(a, ca.SX | ca.MX | ca.DM) for a in args)
-    return _CASADI_OPS if symbolic else _NUMPY_OPS
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -153,11 +142,11 @@ def pd_law(
     Returns:
         Rotor speeds of rotors 1-4 in rad/s before clipping, and ``[phi_ref, theta_ref]`` rad.
     """
-    ops = _ops_for(x, k, ref)
+    ops = ops_for(x, k, ref)
     g = dict(zip(GAIN_ORDER, (k[i] for i in range(len(GAIN_ORDER))), strict=True))
     phi, theta, psi = x[6], x[7], x[8]
     phi_ref, theta_ref = _outer_loop(x, ref, g, options, ops)
-    rates = _measured_rates(x, options.rate_source, ops)
+    rates = _measured_rates(x, options.rate_source)
     phi_ref_dot, theta_ref_dot = 0.0, 0.0
     use_difference = options.angle_ref_rate is AngleRefRate.DIFFERENCE
     if use_difference and prev_angle_refs is not None and dt_s > 0.0:
@@ -195,18 +184,15 @@ def _outer_loop(
     return phi_ref, theta_ref
 
 
-def _measured_rates(x: Any, source: RateSource, ops: SimpleNamespace) -> list[Any]:
-    phi, theta = x[6], x[7]
-    p, q, r = x[9], x[10], x[11]
+def _measured_rates(x: Any, source: RateSource) -> list[Any]:
     if source is RateSource.BODY:
-        return [p, q, r]
-    sf, cf, tt = ops.sin(phi), ops.cos(phi), ops.tan(theta)
-    return [p + sf * tt * q + cf * tt * r, cf * q - sf * r, (sf * q + cf * r) / ops.cos(theta)]
+        return [x[9], x[10], x[11]]
+    return euler_rates([x[6], x[7], x[8]], [x[9], x[10], x[11]])
 
 
 def clip_rotor_speeds(omega: Sequence[Any], params: QuadParams) -> list[Any]:
     """Clip each rotor speed to [0, rotor_speed_max] (numpy or CasADi)."""
-    ops = _ops_for(*omega)
+    ops = ops_for(*omega)
     return [ops.fmin(ops.fmax(w, 0.0), params.rotor_speed_max_rad_s) for w in omega]
 
 

@@ -81,8 +81,9 @@ def steady_state_error(t_s: np.ndarray, e: np.ndarray, *, window_s: float) -> fl
     return float(np.mean(np.abs(np.asarray(e, dtype=float)[mask])))
 
 
-def percentiles_ms(samples: np.ndarray) -> dict[str, float]:
-    """Median, p95, p99 and max of a timing sample (NaN when empty)."""
+def distribution(samples: np.typing.ArrayLike) -> dict[str, float]:
+    """Median, p95, p99 and max of a sample, such as solve times (NaN when empty)."""
+    samples = np.asarray(samples, dtype=float)
     if samples.size == 0:
         return {"median": math.nan, "p95": math.nan, "p99": math.nan, "max": math.nan}
     p50, p95, p99 = np.percentile(samples, [50, 95, 99])
@@ -143,7 +144,7 @@ def compute_metrics(
         nan = math.nan
         axes = {a: AxisMetrics(nan, nan, nan) for a in AXES}
         return RunMetrics(
-            nan, nan, nan, nan, nan, nan, 0.0, axes, percentiles_ms(log.solve_ms), 0, 0, 0.0
+            nan, nan, nan, nan, nan, nan, 0.0, axes, distribution(log.solve_ms), 0, 0, 0.0
         )
     axes = {
         name: AxisMetrics(
@@ -164,7 +165,7 @@ def compute_metrics(
         control_effort=ise(t, log.wrench - hover_wrench),
         saturation_time_s=float(np.trapezoid(any_saturated, t)),
         axes=axes,
-        solve_ms=percentiles_ms(log.solve_ms),
+        solve_ms=distribution(log.solve_ms),
         solver_failures=int(np.sum(log.solver_status == SolverStatus.FAILED)),
         solver_not_converged=int(np.sum(log.solver_status == SolverStatus.NOT_CONVERGED)),
         duration_s=float(t[-1] - t[0]),

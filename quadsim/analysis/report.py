@@ -7,9 +7,10 @@ says where they come from; this module does not know which study or which contro
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
+
+from quadsim.analysis.tables import format_number, text_table
 
 AXIS_METRICS = (
     ("settling_time_s", "Settling time (s)"),
@@ -19,11 +20,7 @@ AXIS_METRICS = (
 
 
 def _fmt(value: Any) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "never" if value is not None else "-"
-    if abs(value) >= 1000:
-        return f"{value:.1f}"
-    return f"{value:.4g}"
+    return format_number(value, fixed_from=1000)
 
 
 ExtraColumn = tuple[str, Mapping[str, Any]]
@@ -36,14 +33,6 @@ def _columns(doc: Mapping[str, Any], extra: Sequence[ExtraColumn]) -> list[tuple
     return cols + list(extra)
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
-    line = "  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))
-    out = [line, "  ".join("-" * w for w in widths)]
-    out += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
-    return "\n".join(out)
-
-
 def axis_table(doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = ()) -> str:
     """Table IV/V: settling time, overshoot and steady-state error per axis."""
     cols = _columns(doc, extra)
@@ -52,7 +41,7 @@ def axis_table(doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = ()) -> str
         for key, label in AXIS_METRICS:
             cells = [_fmt(src.get("axes", {}).get(axis, {}).get(key)) for _, src in cols]
             rows.append([axis.upper(), label, *cells])
-    return _table(["Axis", "Metric", *[c for c, _ in cols]], rows)
+    return text_table(["Axis", "Metric", *[c for c, _ in cols]], rows)
 
 
 def error_table(doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = ()) -> str:
@@ -66,7 +55,7 @@ def error_table(doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = ()) -> st
         ("max_error_m", "Max error (m)"),
     ):
         rows.append([label, *[_fmt(src.get(key)) for _, src in cols]])
-    return _table(["Metric", *[c for c, _ in cols]], rows)
+    return text_table(["Metric", *[c for c, _ in cols]], rows)
 
 
 def status_lines(doc: Mapping[str, Any]) -> list[str]:

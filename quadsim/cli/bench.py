@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 from quadsim.errors import ScenarioError
-from quadsim.studies.bench import PLANTS, bench
+from quadsim.plants.factory import PLANT_NAMES
+from quadsim.studies.bench import bench
 
 MODES = ("rti", "ipopt")
 
@@ -24,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--modes", default="rti,ipopt", help="comma list of: rti, ipopt")
     p.add_argument("--duration", type=float, default=80.0, help="simulated seconds per run")
     p.add_argument("--trajectory", default="helix", help="comma list of registered trajectories")
-    p.add_argument("--plant", default="analytic", choices=PLANTS)
+    p.add_argument("--plant", default="analytic", choices=PLANT_NAMES)
     p.add_argument(
         "--rti-iterations", type=int, default=None, help="override NMPCConfig.rti_iterations"
     )

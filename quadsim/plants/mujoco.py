@@ -19,6 +19,7 @@ from types import TracebackType
 import mujoco
 import numpy as np
 
+from controllers.attitude import euler_zyx_to_quat_wxyz, quat_wxyz_to_euler_zyx
 from controllers.base import Command, State
 from controllers.params import QuadParams
 from quadsim.errors import ModelError
@@ -56,32 +57,6 @@ class ModelProperties:
     thrust_max_n: np.ndarray
     timestep_s: float
     integrator: str
-
-
-def euler_zyx_to_quat_wxyz(euler_rad: np.ndarray) -> np.ndarray:
-    """Quaternion (w, x, y, z) of the ZYX rotation Rz(psi) Ry(theta) Rx(phi).
-
-    Args:
-        euler_rad: (phi, theta, psi), rad.
-    """
-    quat = np.zeros(4)
-    phi, theta, psi = (float(a) for a in euler_rad)
-    mujoco.mju_euler2Quat(quat, np.array([psi, theta, phi]), "zyx")
-    return quat
-
-
-def quat_wxyz_to_euler_zyx(quat_wxyz: np.ndarray) -> np.ndarray:
-    """ZYX Euler angles (phi, theta, psi) of a unit quaternion; NaN in, NaN out, no exception.
-
-    Args:
-        quat_wxyz: (w, x, y, z); normalised here, so MuJoCo's slightly off-unit values are fine.
-    """
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
-    phi = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    # Clip keeps asin defined when rounding pushes the argument past +/-1 at gimbal lock.
-    theta = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
-    psi = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.array([phi, theta, psi])
 
 
 def load_quadrotor_model(path: Path) -> mujoco.MjModel:

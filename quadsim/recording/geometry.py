@@ -7,24 +7,13 @@ tools that never write a recording.
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
 
 import numpy as np
 
+from controllers.attitude import euler_zyx_to_quat_wxyz
 from controllers.params import QuadParams
+from quadsim.analysis.style import Rgb
 
-Rgb = tuple[int, int, int]
-
-# Fixed per-name colours so NMPC and PD look the same in every recording (matplotlib tab10).
-CONTROLLER_COLOURS: dict[str, Rgb] = {"nmpc": (31, 119, 180), "pd": (255, 127, 14)}
-_FALLBACK_COLOURS: tuple[Rgb, ...] = (
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (23, 190, 207),
-)
 REFERENCE_COLOUR: Rgb = (150, 150, 150)
 LIMIT_COLOUR: Rgb = (200, 30, 30)
 
@@ -35,33 +24,18 @@ ROTOR_RADIUS_PER_ARM = 0.35
 
 
 def euler_zyx_to_quat_xyzw(euler_rad: np.ndarray) -> np.ndarray:
-    """Quaternions of ZYX Euler angles, in rerun's scalar-last order.
-
-    The rotation is ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (body to world), the same as
-    ``controllers.model.rotation_body_to_world``; the quaternion is ``qz * qy * qx``.
+    """Quaternions of ZYX Euler angles in rerun's scalar-last order, with ``w >= 0``.
 
     Args:
         euler_rad: Roll, pitch, yaw in rad, shape (N, 3) or (3,).
 
     Returns:
-        Unit quaternions ``[x, y, z, w]`` with ``w >= 0``, shape (N, 4) or (4,).
+        Unit quaternions ``[x, y, z, w]``, shape (N, 4) or (4,).
     """
-    e = np.asarray(euler_rad, dtype=float)
-    half = 0.5 * np.atleast_2d(e)
-    cr, cp, cy = np.cos(half).T
-    sr, sp, sy = np.sin(half).T
-    q = np.stack(
-        [
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        ],
-        axis=1,
-    )
+    q = np.atleast_2d(euler_zyx_to_quat_wxyz(euler_rad))[:, [1, 2, 3, 0]]
     # q and -q are the same rotation; a fixed sign keeps interpolation in the viewer short.
     q *= np.where(q[:, 3:4] < 0.0, -1.0, 1.0)
-    return q.reshape(4) if e.ndim == 1 else q
+    return q.reshape(4) if np.ndim(euler_rad) == 1 else q
 
 
 def rotor_thrusts_n(rotor_speeds_rad_s: np.ndarray, params: QuadParams) -> np.ndarray:
@@ -78,15 +52,6 @@ def airframe_strips_b(params: QuadParams) -> list[np.ndarray]:
 def rotor_radius_m(params: QuadParams) -> float:
     """Radius of the drawn rotor discs, m."""
     return ROTOR_RADIUS_PER_ARM * params.arm_length_m
-
-
-def controller_colours(names: Sequence[str]) -> dict[str, Rgb]:
-    """Fixed colours for known controllers, then distinct fallbacks in order of appearance."""
-    colours: dict[str, Rgb] = {}
-    fallback = iter(_FALLBACK_COLOURS * (1 + len(names) // len(_FALLBACK_COLOURS)))
-    for name in names:
-        colours[name] = CONTROLLER_COLOURS.get(name.lower()) or next(fallback)
-    return colours
 
 
 def darker(colour: Rgb, factor: float = 0.6) -> Rgb:

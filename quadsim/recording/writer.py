@@ -17,9 +17,10 @@ import numpy as np
 import rerun as rr
 
 from controllers.params import QuadParams
+from quadsim.analysis.style import controller_colours
 from quadsim.log import Log
 from quadsim.recording.blueprint import METRICS, OVERVIEW, build_blueprint
-from quadsim.recording.geometry import controller_colours, entity_name
+from quadsim.recording.geometry import entity_name
 from quadsim.recording.series import (
     has_solver,
     log_controller_series,

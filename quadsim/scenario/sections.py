@@ -7,20 +7,13 @@ a message with the full key path. The schema is documented in ``docs/scenarios.m
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 
 import numpy as np
 
 from controllers.base import State
 from quadsim.plants.base import PlantEffects
-
-
-class PlantKind(enum.StrEnum):
-    """Which physics the scenario flies on."""
-
-    MUJOCO = "mujoco"
-    ANALYTIC = "analytic"
+from quadsim.plants.factory import PlantKind
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

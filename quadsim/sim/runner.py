@@ -8,32 +8,23 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 from quadsim.analysis.metrics import compute_metrics
 from quadsim.analysis.run import RunResult
 from quadsim.errors import ScenarioError
-from quadsim.plants.base import Plant, PlantOptions
-from quadsim.scenario.loading import ControllerSpec, PlantKind, Scenario
+from quadsim.plants.base import Plant
+from quadsim.plants.factory import make_plant
+from quadsim.scenario.loading import ControllerSpec, Scenario
 from quadsim.scenario.plugins import CONTROLLERS
 from quadsim.sim.loop import LoopSettings, ProgressFn, simulate
 
 
-def make_plant(kind: PlantKind, options: PlantOptions, model: str | None, base_dir: Path) -> Plant:
-    """Build the plant the scenario asks for (MuJoCo is imported only when used)."""
-    if kind is PlantKind.ANALYTIC:
-        from quadsim.plants.analytic import AnalyticPlant
-
-        return AnalyticPlant(options)
-    from quadsim.plants.mujoco import MujocoPlant
-
-    path = (
-        None
-        if model is None
-        else (base_dir / model if not Path(model).is_absolute() else Path(model))
-    )
-    return MujocoPlant(options, model_path=path)
+def scenario_plant(scenario: Scenario) -> Plant:
+    """A fresh plant for one run of ``scenario`` (a model path is relative to the scenario file)."""
+    model = scenario.plant.model
+    path = None if model is None else scenario.base_dir / model  # an absolute model stays as is
+    return make_plant(scenario.plant.kind, scenario.plant_options(), path)
 
 
 def select_controllers(scenario: Scenario, names: Sequence[str]) -> tuple[ControllerSpec, ...]:
@@ -58,7 +49,6 @@ def run_scenario(
 ) -> list[RunResult]:
     """Fly every selected controller of ``scenario`` and compute its metrics."""
     results = []
-    options = scenario.plant_options()
     settings = LoopSettings(
         duration_s=scenario.duration_s,
         control_period_s=scenario.control_period_s,
@@ -75,7 +65,7 @@ def run_scenario(
             control_period_s=scenario.control_period_s,
         )
         controller.name = spec.name
-        plant = make_plant(scenario.plant.kind, options, scenario.plant.model, scenario.base_dir)
+        plant = scenario_plant(scenario)
         progress = progress_factory(spec.name) if progress_factory else None
         started = time.perf_counter()
         try:

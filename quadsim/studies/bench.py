@@ -11,7 +11,6 @@ test; this module is what ``quadsim bench`` runs (``docs/nmpc.md``).
 
 from __future__ import annotations
 
-import importlib
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -21,15 +20,13 @@ import numpy as np
 from controllers.base import Command, SolverStatus, State, Trajectory
 from controllers.nmpc.config import NMPCConfig
 from controllers.nmpc.controller import NMPC
-from quadsim.analysis.metrics import RunMetrics, compute_metrics, position_error
+from quadsim.analysis.metrics import RunMetrics, compute_metrics, distribution, position_error
 from quadsim.errors import ScenarioError
 from quadsim.log import Log
-from quadsim.plants.analytic import AnalyticPlant
 from quadsim.plants.base import PlantOptions
+from quadsim.plants.factory import make_plant
 from quadsim.scenario.trajectories import TRAJECTORIES
 from quadsim.sim.loop import LoopSettings, simulate
-
-PLANTS = ("analytic", "mujoco")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -132,19 +129,6 @@ class _FallbackRecorder:
         return cmd
 
 
-def make_plant(kind: str, options: PlantOptions) -> object:
-    """Build the analytic plant, or the MuJoCo plant if that module exists (imported lazily)."""
-    if kind == "analytic":
-        return AnalyticPlant(options)
-    if kind == "mujoco":
-        try:
-            module = importlib.import_module("quadsim.plants.mujoco")
-        except ModuleNotFoundError as exc:
-            raise ScenarioError("--plant mujoco: quadsim.plants.mujoco is not available") from exc
-        return module.MujocoPlant(options)
-    raise ScenarioError(f"unknown plant '{kind}'; expected one of: {', '.join(PLANTS)}")
-
-
 def make_trajectory(name: str) -> Trajectory:
     """The registered trajectory ``name`` with its (paper) defaults."""
     if name not in TRAJECTORIES:
@@ -203,21 +187,14 @@ def run_mode(
     )
 
 
-def _dist(values: np.ndarray) -> dict[str, float]:
-    return {
-        "median": float(np.median(values)),
-        "p95": float(np.percentile(values, 95)),
-        "p99": float(np.percentile(values, 99)),
-        "max": float(np.max(values)),
-    }
-
-
 def summarize(run: ModeRun, duration_s: float) -> dict:
     """JSON-ready figures of one run."""
     log = run.log
     return {
-        "controller_call_ms": _dist(run.call_ms),
-        "plant_step_ms_per_control_period": _dist(run.plant_ms if run.plant_ms.size else [0.0]),
+        "controller_call_ms": distribution(run.call_ms),
+        "plant_step_ms_per_control_period": distribution(
+            run.plant_ms if run.plant_ms.size else [0.0]
+        ),
         "iterations": {"mean": float(run.iterations.mean()), "max": int(run.iterations.max())},
         "failed": int(np.sum(run.status == SolverStatus.FAILED)),
         "not_converged": int(np.sum(run.status == SolverStatus.NOT_CONVERGED)),

@@ -14,14 +14,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-
-from quadsim.sweep.spec import Sweep, WorkUnit  # noqa: E402
+from quadsim.analysis.plotting import plt
+from quadsim.analysis.tables import format_number, markdown_table
+from quadsim.sweep.spec import Sweep, WorkUnit
 
 Row = dict[str, Any]
 METRICS = (("ise", "ISE"), ("itae", "ITAE"), ("rmse_m", "RMSE [m]"))
@@ -137,16 +134,14 @@ def _headline(
 def _stats_table(by_name: dict[str, list[Row]]) -> list[str]:
     cols = [f"{label} {q}" for _, label in METRICS for q in ("median", "p90", "worst")]
     lines = ["## Per controller", "", "ISE, ITAE and RMSE over finished runs.", ""]
-    lines.append(
-        "| controller | runs | " + " | ".join(cols) + " | diverged | errors | solver failed |"
-    )
-    lines.append("|---" * (len(cols) + 5) + "|")
+    header = ["controller", "runs", *cols, "diverged", "errors", "solver failed"]
+    rows = []
     for name, mine in by_name.items():
         s = stats(mine)
         cells = [_num(s[f"{k}.{q}"]) for k, _ in METRICS for q in ("median", "p90", "worst")]
         rates = [_rate(s[k]) for k in ("divergence_rate", "error_rate", "solver_failure_rate")]
-        lines.append(f"| {name} | {len(mine)} | " + " | ".join(cells + rates) + " |")
-    return [*lines, ""]
+        rows.append([name, str(len(mine)), *cells, *rates])
+    return [*lines, markdown_table(header, rows), ""]
 
 
 def _comparison(controllers: Sequence[str], by_name: dict[str, list[Row]]) -> list[str]:
@@ -254,7 +249,7 @@ def _max(values: np.ndarray) -> float:
 
 
 def _num(value: float, digits: int = 4) -> str:
-    return f"{value:.{digits}g}" if np.isfinite(value) else "n/a"
+    return format_number(value, digits=digits, nonfinite="n/a")
 
 
 def _rate(value: float) -> str:

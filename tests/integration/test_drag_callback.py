@@ -8,13 +8,14 @@ import mujoco
 import numpy as np
 import pytest
 
+from controllers.attitude import euler_zyx_to_quat_wxyz
 from controllers.base import Command, CommandKind, State
 from controllers.model import rotation_body_to_world
 from controllers.params import DragParams, QuadParams
 from quadsim.paths import default_model_path
 from quadsim.plants import drag
 from quadsim.plants.base import PlantOptions
-from quadsim.plants.mujoco import MujocoPlant, euler_zyx_to_quat_wxyz
+from quadsim.plants.mujoco import MujocoPlant
 
 P = QuadParams()
 

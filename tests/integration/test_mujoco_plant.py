@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from controllers.attitude import euler_zyx_to_quat_wxyz, quat_wxyz_to_euler_zyx
 from controllers.base import Command, CommandKind, State
 from controllers.model import rotation_body_to_world
 from controllers.params import QuadParams
@@ -17,7 +18,7 @@ from quadsim.paths import default_model_path
 from quadsim.plants.analytic import AnalyticPlant
 from quadsim.plants.base import NoiseSpec, PlantOptions, WindSpec
 from quadsim.plants.model_check import Tolerances, check_model
-from quadsim.plants.mujoco import MujocoPlant, euler_zyx_to_quat_wxyz, quat_wxyz_to_euler_zyx
+from quadsim.plants.mujoco import MujocoPlant
 
 P = QuadParams()
 HOVER_SPEEDS = Command(CommandKind.ROTOR_SPEEDS, np.full(4, P.hover_rotor_speed_rad_s))
@@ -235,3 +236,11 @@ def test_plant_rejects_actuator_with_dynamics(tmp_path):
     path.write_text(text)
     with pytest.raises(ModelError, match="must be a <motor>"):
         MujocoPlant(PlantOptions(), path)
+
+
+def test_euler_to_quaternion_matches_mujoco():
+    rng = np.random.default_rng(3)
+    for euler in rng.uniform(-1.5, 1.5, size=(20, 3)):
+        expected = np.zeros(4)
+        mujoco.mju_euler2Quat(expected, euler[::-1].copy(), "zyx")
+        np.testing.assert_allclose(euler_zyx_to_quat_wxyz(euler), expected, atol=1e-15)

@@ -90,7 +90,7 @@ def test_rmse_of_constant_vector_error():
 
 def test_percentiles_ms_of_known_sample():
     sample = np.arange(1, 101, dtype=float)
-    stats = metrics.percentiles_ms(sample)
+    stats = metrics.distribution(sample)
     assert stats["median"] == pytest.approx(50.5)
     assert stats["max"] == 100.0
     assert stats["p99"] == pytest.approx(99.01)

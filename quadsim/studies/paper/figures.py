@@ -8,21 +8,18 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-
-from quadsim.log import Log  # noqa: E402
-
-COLOURS = {"nmpc": "tab:blue", "pd": "tab:orange", "pd_tuned": "tab:green"}
+from quadsim.analysis.plotting import plt
+from quadsim.analysis.style import controller_colours, hex_colour
+from quadsim.log import Log
 
 
 def tracking_figure(logs: Sequence[Log], path: Path, *, title: str) -> Path:
     """Four panels: (a) x, (b) y, (c) z against time, (d) the 3D overlay; saved as PNG."""
     fig = plt.figure(figsize=(12, 8), dpi=110)
     ref_log = max(logs, key=lambda log: log.n)
+    colours = {
+        n: hex_colour(c) for n, c in controller_colours([g.controller for g in logs]).items()
+    }
     for i, axis in enumerate("xyz"):
         ax = fig.add_subplot(2, 2, i + 1)
         ax.plot(ref_log.t_s, ref_log.ref[:, i], "k--", lw=1.2, label="reference")
@@ -32,7 +29,7 @@ def tracking_figure(logs: Sequence[Log], path: Path, *, title: str) -> Path:
                 log.x[:, i],
                 lw=1.2,
                 label=log.controller,
-                color=COLOURS.get(log.controller),
+                color=colours[log.controller],
             )
         ax.set_xlabel("t (s)")
         ax.set_ylabel(f"{axis} (m)")
@@ -43,7 +40,7 @@ def tracking_figure(logs: Sequence[Log], path: Path, *, title: str) -> Path:
     ax3 = fig.add_subplot(2, 2, 4, projection="3d")
     ax3.plot(*ref_log.ref[:, 0:3].T, "k--", lw=1.2, label="reference")
     for log in logs:
-        ax3.plot(*log.x[:, 0:3].T, lw=1.2, label=log.controller, color=COLOURS.get(log.controller))
+        ax3.plot(*log.x[:, 0:3].T, lw=1.2, label=log.controller, color=colours[log.controller])
     ax3.set_xlabel("x (m)")
     ax3.set_ylabel("y (m)")
     ax3.set_zlabel("z (m)")

@@ -7,7 +7,7 @@ import math
 import os
 import platform
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from quadsim.analysis.report import AXIS_METRICS
+from quadsim.analysis.tables import format_number, markdown_table
 from quadsim.studies.paper.claims import reduction_cases, same_nmpc_config, summarise
 from quadsim.studies.paper.published import paper_values
 from quadsim.studies.paper.study import PLANTS, STUDIES, PaperStudy
@@ -22,10 +23,7 @@ from quadsim.studies.paper.study import PLANTS, STUDIES, PaperStudy
 PACKAGES = ("quadsim", "mujoco", "casadi", "numpy", "scipy", "rerun-sdk", "daqp", "pyyaml")
 
 
-def _f(value: Any) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "never" if value is not None else "-"
-    return f"{value:.4g}"
+_f = format_number
 
 
 def _rel(ours: Any, paper: Any) -> str:
@@ -33,11 +31,6 @@ def _rel(ours: Any, paper: Any) -> str:
         return "-"
     change = 100.0 * (float(ours) / float(paper) - 1.0)
     return "0 %" if abs(change) < 0.5 else f"{change:+.0f} %"
-
-
-def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
 
 
 def _controllers(doc: Mapping[str, Any]) -> list[str]:
@@ -81,14 +74,14 @@ def table_vi(study: PaperStudy) -> str:
         "paper PD",
         "pd vs paper",
     ]
-    return _md_table(header, rows)
+    return markdown_table(header, rows)
 
 
 def axis_tables(study: PaperStudy, name: str) -> str:
     """Table IV (helical) or V (Lissajous) per plant, with the paper's values."""
     paper = paper_values(name)
     parts = []
-    for plant in ("analytic", "mujoco"):
+    for plant in PLANTS:
         run = study.find(name, plant)
         if run is None:
             continue
@@ -107,7 +100,7 @@ def axis_tables(study: PaperStudy, name: str) -> str:
                 rows.append(cells)
         parts.append(
             f"**{plant} plant**\n\n"
-            + _md_table(["axis", "metric", *ctrls, "paper NMPC", "paper PD"], rows)
+            + markdown_table(["axis", "metric", *ctrls, "paper NMPC", "paper PD"], rows)
         )
     return "\n\n".join(parts)
 
@@ -131,7 +124,7 @@ def claims_section(study: PaperStudy) -> str:
         for c in cases
     ]
     lines = [
-        _md_table(
+        markdown_table(
             [
                 "metric",
                 "trajectory",
@@ -188,7 +181,9 @@ def mismatch_section(study: PaperStudy) -> str:
     parts = [
         "Analytic plant (the controllers' own model) against MuJoCo (an independent engine):",
         "",
-        _md_table(["trajectory", "controller", "metric", "analytic", "MuJoCo", "change"], rows),
+        markdown_table(
+            ["trajectory", "controller", "metric", "analytic", "MuJoCo", "change"], rows
+        ),
         "",
         f"Largest change above: {largest} (rounded). With nominal parameters MuJoCo reproduces "
         "the analytic model to round-off (`quadsim validate-model`), so the nominal closed loops "
@@ -208,7 +203,7 @@ def mismatch_section(study: PaperStudy) -> str:
             f"Wind and mismatch (`{windy.scenario.source}`: "
             f"{windy.scenario.description}) against the nominal helix on MuJoCo:",
             "",
-            _md_table(
+            markdown_table(
                 ["controller", "status", "metric", "nominal", "wind+mismatch", "change"], rows
             ),
         ]

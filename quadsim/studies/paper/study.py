@@ -15,6 +15,7 @@ from pathlib import Path
 
 from quadsim.analysis.results import results_document
 from quadsim.analysis.run import RunResult
+from quadsim.plants.factory import PlantKind
 from quadsim.scenario.loading import Scenario, load_scenario
 from quadsim.sim.loop import ProgressFn
 from quadsim.sim.runner import run_scenario
@@ -22,7 +23,8 @@ from quadsim.sim.runner import run_scenario
 STUDIES = ("helical", "lissajous")
 TRAJECTORY_OF = {"helical": "helix", "lissajous": "lissajous"}
 MISMATCH_SCENARIO = "helical_wind_mismatch"
-PLANTS = ("analytic", "mujoco")
+# The paper's setting first, then the validation plant: the report's column order.
+PLANTS = (PlantKind.ANALYTIC.value, PlantKind.MUJOCO.value)
 
 
 @dataclass(slots=True)

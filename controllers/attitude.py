@@ -1,0 +1,49 @@
+"""ZYX Euler angles and unit quaternions, both ways, for one attitude or an array of them.
+
+The rotation is ``R = Rz(psi) Ry(theta) Rx(phi)`` (body to world), as in
+``controllers.model.rotation_body_to_world``; the quaternion is ``qz * qy * qx``, scalar first
+(MuJoCo's order). Rerun's scalar-last order is a reordering of the same numbers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def euler_zyx_to_quat_wxyz(euler_rad: np.typing.ArrayLike) -> np.ndarray:
+    """Unit quaternions ``[w, x, y, z]`` of ZYX Euler angles.
+
+    Args:
+        euler_rad: (phi, theta, psi) in rad, shape (3,) or (N, 3).
+
+    Returns:
+        Shape (4,) or (N, 4); the sign is whatever the half-angle formula gives.
+    """
+    e = np.asarray(euler_rad, dtype=float)
+    half = 0.5 * np.atleast_2d(e)
+    cr, cp, cy = np.cos(half).T
+    sr, sp, sy = np.sin(half).T
+    q = np.stack(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ],
+        axis=1,
+    )
+    return q.reshape(4) if e.ndim == 1 else q
+
+
+def quat_wxyz_to_euler_zyx(quat_wxyz: np.typing.ArrayLike) -> np.ndarray:
+    """ZYX Euler angles (phi, theta, psi) of a quaternion; NaN in, NaN out, no exception.
+
+    Args:
+        quat_wxyz: (w, x, y, z), normalised here, so MuJoCo's slightly off-unit values are fine.
+    """
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
+    phi = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    # Clip keeps asin defined when rounding pushes the argument past +/-1 at gimbal lock.
+    theta = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    psi = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.array([phi, theta, psi])
