@@ -19,6 +19,7 @@ import numpy as np
 from quadsim.analysis.run import RunResult
 from quadsim.log import REF_COLUMNS, ROTOR_COLUMNS, STATE_COLUMNS, WRENCH_COLUMNS
 from quadsim.scenario.loading import Scenario
+from quadsim.scenario.schema import flatten_keys
 
 CSV_COLUMNS = (
     ("t",)
@@ -110,17 +111,13 @@ def write_csv(result: RunResult, path: Path) -> None:
         writer.writerows([[repr(float(v)) for v in row] for row in table])
 
 
-def flat_metrics(entry: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
-    """Dotted-path view of one controller's entry (``metrics.`` prefix dropped)."""
-    flat: dict[str, float] = {}
-    for key, value in entry.items():
-        path = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            inner = "" if path == "metrics" else f"{path}."
-            flat.update(flat_metrics(value, inner))
-        elif isinstance(value, int | float) and not isinstance(value, bool):
-            flat[path] = float(value)
-    return flat
+def flat_metrics(entry: Mapping[str, Any]) -> dict[str, float]:
+    """Dotted-path view of one controller's numbers (``metrics.`` prefix dropped)."""
+    return {
+        key.removeprefix("metrics."): float(value)
+        for key, value in flatten_keys(entry).items()
+        if isinstance(value, int | float) and not isinstance(value, bool)
+    }
 
 
 def check_thresholds(doc: Mapping[str, Any], thresholds: Mapping[str, float]) -> list[str]:

@@ -26,9 +26,9 @@ class AnalyticPlant:
         self.options = options
         self.dt_s = options.dt_s
         self.time_s = 0.0
-        self._true = options.true_params
+        self._true = options.plant_params
         self._step = casadi_rk4_function(
-            options.dt_s, params=self._true, drag=options.true_drag, with_wind=True
+            options.dt_s, params=self._true, drag=options.plant_drag, with_wind=True
         )
         self._gusts = Gusts(options.wind, options.dt_s, options.seed)
         self._lag = MotorLag(options.motor_time_constant_s, options.dt_s)

@@ -110,6 +110,10 @@ class PlantEffects:
 class PlantOptions(PlantEffects):
     """Everything a plant needs: the effects above plus the vehicle's nominal constants.
 
+    Naming used throughout: ``params`` are the nominal constants (the scenario's ``vehicle:``
+    section, what the controllers are given); ``plant_params`` and ``plant_drag`` are what the
+    plant flies, the nominal values times the scenario's mismatch scales.
+
     Attributes:
         params: Nominal vehicle constants (what the controllers believe).
     """
@@ -117,13 +121,13 @@ class PlantOptions(PlantEffects):
     params: QuadParams = field(default_factory=QuadParams)
 
     @property
-    def true_params(self) -> QuadParams:
-        """The constants the plant really flies with."""
+    def plant_params(self) -> QuadParams:
+        """The constants the plant flies: nominal times ``mass_scale`` / ``inertia_scale``."""
         return self.params.scaled(mass_scale=self.mass_scale, inertia_scale=self.inertia_scale)
 
     @property
-    def true_drag(self) -> DragParams:
-        """The drag the plant really has."""
+    def plant_drag(self) -> DragParams:
+        """The drag the plant flies: nominal times ``drag_scale``."""
         return self.drag.scaled(self.drag_scale)
 
 

@@ -150,7 +150,7 @@ class MujocoPlant:
         self.dt_s = options.dt_s
         self.time_s = 0.0
         self.model_path = Path(model_path) if model_path is not None else default_model_path()
-        self._true = options.true_params
+        self._true = options.plant_params
         self.model = load_quadrotor_model(self.model_path)
         self.file_properties = read_properties(self.model)
         _override_from_params(self.model, self._true, options.dt_s)
@@ -164,10 +164,12 @@ class MujocoPlant:
         self._lagged = options.motor_time_constant_s > 0.0
         self._cmd_speeds = np.zeros(4)
         self._bad = False
-        true_drag = options.true_drag
-        has_drag = any(c != 0.0 for c in (*true_drag.linear_n_s_m, *true_drag.rotational_nm_s_rad))
+        plant_drag = options.plant_drag
+        has_drag = any(
+            c != 0.0 for c in (*plant_drag.linear_n_s_m, *plant_drag.rotational_nm_s_rad)
+        )
         # Registered last: nothing above may fail while the global callback points at us.
-        self._drag = drag.register(self.model, true_drag, body_id=self._body) if has_drag else None
+        self._drag = drag.register(self.model, plant_drag, body_id=self._body) if has_drag else None
         # Safety net for a plant dropped without close(): unregister when it is collected.
         self._finalizer = weakref.finalize(self, drag.unregister, self._drag) if has_drag else None
 

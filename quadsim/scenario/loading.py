@@ -15,13 +15,14 @@ from typing import Any
 
 import yaml
 
+from controllers.base import Controller
 from controllers.params import QuadParams
 from quadsim.errors import ScenarioError
 from quadsim.paths import resolve_shipped
 from quadsim.plants.base import PlantOptions
 from quadsim.scenario.overrides import apply_override
 from quadsim.scenario.plugins import CONTROLLERS
-from quadsim.scenario.schema import build, coerce, fail, reject_unknown_keys
+from quadsim.scenario.schema import build, coerce, fail, flatten_keys, reject_unknown_keys
 from quadsim.scenario.sections import (
     DivergenceSpec,
     InitialState,
@@ -78,6 +79,17 @@ class Scenario:
     def plant_options(self) -> PlantOptions:
         """The ``PlantOptions`` this scenario's plant is built with."""
         return PlantOptions(params=self.vehicle, **self.plant.effects())
+
+    def make_controller(self, spec: ControllerSpec) -> Controller:
+        """Build the controller of entry ``spec`` on the scenario's nominal vehicle and drag."""
+        controller = CONTROLLERS[spec.kind].make(
+            spec.config,
+            params=self.vehicle,
+            drag=self.plant.drag,
+            control_period_s=self.control_period_s,
+        )
+        controller.name = spec.name
+        return controller
 
     @property
     def substeps(self) -> int:
@@ -158,7 +170,8 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
             "control_period_s",
             f"must be a positive multiple of plant.dt_s ({plant.dt_s}), got {period}",
         )
-    thresholds = _flatten(raw.get("thresholds") or {})
+    thresholds = raw.get("thresholds") or {}
+    thresholds = flatten_keys(thresholds) if isinstance(thresholds, Mapping) else thresholds
     if not isinstance(thresholds, dict) or not all(
         isinstance(v, int | float) and not isinstance(v, bool) for v in thresholds.values()
     ):
@@ -237,20 +250,6 @@ def _controllers(raw: Any, *, source: str, base_dir: Path) -> tuple[ControllerSp
         config = CONTROLLERS[kind].validate(body, source=source, where=where, base_dir=base_dir)
         specs.append(ControllerSpec(name=name, kind=kind, config=config, paper_column=paper))
     return tuple(specs)
-
-
-def _flatten(node: Any, prefix: str = "") -> Any:
-    """``{nmpc: {ise: 6}}`` and ``{nmpc.ise: 6}`` both become ``{"nmpc.ise": 6}``."""
-    if not isinstance(node, dict):
-        return node
-    flat: dict[str, Any] = {}
-    for key, value in node.items():
-        path = f"{prefix}{key}"
-        if isinstance(value, dict):
-            flat.update(_flatten(value, f"{path}."))
-        else:
-            flat[path] = value
-    return flat
 
 
 def _check_thresholds(thresholds: dict, controllers: Sequence[ControllerSpec], source: str) -> None:

@@ -72,6 +72,18 @@ def build(cls: type[T], data: Any, *, source: str, where: str) -> T:
         fail(source, f"{where}:" if where else "", message)
 
 
+def flatten_keys(node: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested mappings as one level of dotted keys: ``{a: {b: 1}}`` -> ``{"a.b": 1}``."""
+    flat: dict[str, Any] = {}
+    for key, value in node.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten_keys(value, f"{path}."))
+        else:
+            flat[path] = value
+    return flat
+
+
 def reject_unknown_keys(
     data: Mapping[str, Any], valid: Sequence[str], *, source: str, where: str
 ) -> None:

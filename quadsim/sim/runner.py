@@ -16,7 +16,6 @@ from quadsim.errors import ScenarioError
 from quadsim.plants.base import Plant
 from quadsim.plants.factory import make_plant
 from quadsim.scenario.loading import ControllerSpec, Scenario
-from quadsim.scenario.plugins import CONTROLLERS
 from quadsim.sim.loop import LoopSettings, ProgressFn, simulate
 
 
@@ -57,14 +56,7 @@ def run_scenario(
         max_tilt_rad=scenario.divergence.max_tilt_rad,
     )
     for spec in select_controllers(scenario, controllers):
-        plugin = CONTROLLERS[spec.kind]
-        controller = plugin.make(
-            spec.config,
-            params=scenario.vehicle,
-            drag=scenario.plant.drag,
-            control_period_s=scenario.control_period_s,
-        )
-        controller.name = spec.name
+        controller = scenario.make_controller(spec)
         plant = scenario_plant(scenario)
         progress = progress_factory(spec.name) if progress_factory else None
         started = time.perf_counter()

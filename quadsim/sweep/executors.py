@@ -22,7 +22,6 @@ from typing import Any
 from quadsim.analysis.results import flat_metrics, run_entry
 from quadsim.errors import ScenarioError
 from quadsim.scenario.loading import Scenario, load_scenario
-from quadsim.scenario.plugins import CONTROLLERS
 from quadsim.sim.runner import run_scenario
 from quadsim.sweep.axes import yaml_value
 from quadsim.sweep.spec import WorkUnit
@@ -106,12 +105,7 @@ def warm_up(scenario: Scenario, controllers: Sequence[str]) -> None:
     """
     for spec in scenario.controllers:
         if spec.name in controllers:
-            CONTROLLERS[spec.kind].make(
-                spec.config,
-                params=scenario.vehicle,
-                drag=scenario.plant.drag,
-                control_period_s=scenario.control_period_s,
-            )
+            scenario.make_controller(spec)
 
 
 def run_local(units: Sequence[WorkUnit], *, workers: int, on_rows: RowsFn) -> int:

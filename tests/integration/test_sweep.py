@@ -98,6 +98,8 @@ def test_sweep_writes_a_row_per_run_and_controller_with_summary_and_plots(sweep_
         assert (out / f"{name}.png").stat().st_size > 1000
 
 
+# slow: a second full sweep; the Dask executor itself stays covered by the fast cluster test.
+@pytest.mark.slow
 def test_sweep_table_is_identical_on_dask_when_same_sweep_seed(sweep_file, tmp_path, dask_cluster):
     assert sweep(sweep_file, tmp_path / "local") == 0
     address = dask_cluster.scheduler_address

@@ -31,7 +31,7 @@ def test_load_scenario_builds_validated_sections(tmp_path):
     assert s.reference.radius_m == 3.0
     assert s.controllers[0].name == "trim"
     assert s.substeps == 10
-    assert s.plant_options().true_params.mass_kg == pytest.approx(1.587 * 1.1)
+    assert s.plant_options().plant_params.mass_kg == pytest.approx(1.587 * 1.1)
 
 
 def test_load_scenario_applies_set_overrides_with_validation(tmp_path):

@@ -57,3 +57,15 @@ def test_step_jumps_at_step_time():
 def test_trajectory_rejects_out_of_range_parameters(name, bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         TRAJECTORIES[name](**bad)
+
+
+def test_circle_is_the_helix_with_zero_climb():
+    circle = TRAJECTORIES["circle"](radius_m=1.5, angular_rate_rad_s=0.7, altitude_m=2.0)
+    helix = TRAJECTORIES["helix"](
+        radius_m=1.5, angular_rate_rad_s=0.7, climb_rate_m_s=0.0, z0_m=2.0
+    )
+    t = np.linspace(0.0, 10.0, 101)
+    a, b = circle.sample(t), helix.sample(t)
+    for field in ("pos_w", "vel_w", "acc_w"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    np.testing.assert_allclose(a.pos_w[:, 2], 2.0)

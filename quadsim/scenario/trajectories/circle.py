@@ -1,4 +1,9 @@
-"""Horizontal circle at constant altitude."""
+"""Horizontal circle at constant altitude: the helix with zero climb.
+
+The motion is ``Helix``'s; ``circle`` stays its own kind because its keys say what a user of a
+level circle means (an ``altitude_m``, no climb rate or start height) and its defaults are a
+fast lap (1 m/s around a 2 m radius), where the helix's are the paper's slow climb.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import ReferenceSamples
-from quadsim.scenario.trajectories._registry import circular_xy, constant_yaw, register, require
+from quadsim.scenario.trajectories._registry import register, require
+from quadsim.scenario.trajectories.helix import Helix
 
 
 @register("circle")
@@ -25,14 +31,18 @@ class Circle:
     def __post_init__(self) -> None:
         require(self.radius_m > 0.0, f"radius_m must be > 0, got {self.radius_m}")
 
+    def as_helix(self) -> Helix:
+        """The same motion as a helix with zero climb from ``altitude_m``."""
+        return Helix(
+            radius_m=self.radius_m,
+            angular_rate_rad_s=self.angular_rate_rad_s,
+            climb_rate_m_s=0.0,
+            center_w=self.center_w,
+            z0_m=self.altitude_m,
+            phase_rad=self.phase_rad,
+            yaw_rad=self.yaw_rad,
+        )
+
     def sample(self, t_s: np.ndarray) -> ReferenceSamples:
         """Analytic position, velocity and acceleration at ``t_s``."""
-        t = np.asarray(t_s, dtype=float)
-        pos, vel, acc = circular_xy(
-            t, self.radius_m, self.angular_rate_rad_s, self.phase_rad, self.center_w
-        )
-        zero = np.zeros_like(t)
-        pos.append(zero + self.altitude_m)
-        vel.append(zero)
-        acc.append(zero)
-        return constant_yaw(t, pos, vel, acc, self.yaw_rad)
+        return self.as_helix().sample(t_s)
