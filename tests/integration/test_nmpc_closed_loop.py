@@ -115,7 +115,7 @@ def test_rti_and_ipopt_agree_on_a_helical_segment():
     assert rel < 1e-4  # measured 6.1e-6 (ISE 6.0973e-4 m^2 s)
 
 
-# slow: 2 s of IPOPT at every step (about 6 s here); the cold-start agreement in test_nmpc stays fast.
+# slow: 2 s of IPOPT at every step (about 6 s here); the cold-start agreement in test_nmpc is fast.
 @pytest.mark.slow
 def test_rti_and_ipopt_agree_from_the_papers_helical_start():
     # The 3 m step with the tilt bound active for most of the first second (IPOPT ~8 s here).
