@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from quadsim.analysis.metrics import RunMetrics
 from quadsim.analysis.run import RunResult
-from quadsim.log import REF_COLUMNS, ROTOR_COLUMNS, STATE_COLUMNS, WRENCH_COLUMNS
+from quadsim.log import REF_COLUMNS, ROTOR_COLUMNS, STATE_COLUMNS, WRENCH_COLUMNS, Log
 from quadsim.scenario.loading import Scenario
 
 CSV_COLUMNS = (
@@ -30,6 +31,21 @@ CSV_COLUMNS = (
 )
 
 
+def metrics_entry(m: RunMetrics) -> dict[str, Any]:
+    """The ``metrics`` block of a controller's entry in ``results.json`` (NaN kept as NaN)."""
+    return {
+        "ise": m.ise,
+        "itae": m.itae,
+        "rmse_m": m.rmse_m,
+        "max_error_m": m.max_error_m,
+        "final_error_m": m.final_error_m,
+        "control_effort": m.control_effort,
+        "saturation_time_s": m.saturation_time_s,
+        "duration_s": m.duration_s,
+        "axes": {axis: asdict(a) for axis, a in m.axes.items()},
+    }
+
+
 def run_entry(result: RunResult) -> dict[str, Any]:
     """One controller's entry of ``results.json``."""
     m = result.metrics
@@ -40,17 +56,7 @@ def run_entry(result: RunResult) -> dict[str, Any]:
         "diverged_at_s": result.log.diverged_at_s,
         "divergence_reason": result.log.divergence_reason or None,
         "config": result.spec.describe(),
-        "metrics": {
-            "ise": m.ise,
-            "itae": m.itae,
-            "rmse_m": m.rmse_m,
-            "max_error_m": m.max_error_m,
-            "final_error_m": m.final_error_m,
-            "control_effort": m.control_effort,
-            "saturation_time_s": m.saturation_time_s,
-            "duration_s": m.duration_s,
-            "axes": {axis: asdict(a) for axis, a in m.axes.items()},
-        },
+        "metrics": metrics_entry(m),
         "controller_ms": m.solve_ms,
         "wall_s": result.wall_s,
     }
@@ -81,16 +87,20 @@ def results_document(scenario: Scenario, results: Sequence[RunResult]) -> dict[s
     return doc
 
 
+def json_text(doc: Mapping[str, Any]) -> str:
+    """The text ``write_json`` writes: indented JSON with NaN as ``null``."""
+    return json.dumps(_nan_to_none(doc), indent=2) + "\n"
+
+
 def write_json(doc: Mapping[str, Any], path: Path) -> None:
     """Write JSON with NaN as ``null`` (strict JSON readers reject NaN)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_nan_to_none(doc), indent=2) + "\n")
+    path.write_text(json_text(doc))
 
 
-def write_csv(result: RunResult, path: Path) -> None:
-    """One row per control step, columns ``CSV_COLUMNS``, SI units, radians."""
-    log = result.log
-    table = np.column_stack(
+def csv_table(log: Log) -> np.ndarray:
+    """The CSV's numbers: one row per control step, columns ``CSV_COLUMNS`` (36)."""
+    return np.column_stack(
         [
             log.t_s,
             log.x,
@@ -103,6 +113,11 @@ def write_csv(result: RunResult, path: Path) -> None:
             log.solver_iterations,
         ]
     )
+
+
+def write_csv(result: RunResult, path: Path) -> None:
+    """One row per control step, columns ``CSV_COLUMNS``, SI units, radians."""
+    table = csv_table(result.log)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)

@@ -33,7 +33,7 @@ from quadsim.scenario.trajectories import TRAJECTORIES
 
 __all__ = [
     "ControllerSpec", "DivergenceSpec", "InitialState", "MetricSpec", "PlantKind", "PlantSpec",
-    "Scenario", "load_scenario", "resolve_scenario_path",
+    "Scenario", "load_scenario", "resolve_scenario_path", "scenario_from_mapping",
 ]  # fmt: skip
 
 
@@ -139,6 +139,55 @@ def load_scenario(name_or_path: str | Path, overrides: Sequence[str] = ()) -> Sc
     for item in overrides:
         apply_override(raw, item, source=source)
     return _validate(raw, source=source, base_dir=path.parent.resolve())
+
+
+def scenario_from_mapping(
+    raw: Mapping[str, Any],
+    overrides: Sequence[str] = (),
+    *,
+    source: str = "<mapping>",
+    base_dir: Path | None = None,
+) -> Scenario:
+    """Validate an in-memory scenario exactly as if it had been read from a YAML file.
+
+    Args:
+        raw: The scenario's keys, as ``yaml.safe_load`` of a file would give them (tuples and
+            numpy values are accepted and turned into lists and Python numbers first).
+        overrides: ``key.path=value`` strings, applied before validation as for a file.
+        source: Name used in error messages in place of a file name.
+        base_dir: Folder that relative paths in it (gain files, models, ``kind: python``
+            modules) resolve against; default the current working directory.
+
+    Returns:
+        The validated scenario.
+
+    Raises:
+        ScenarioError: Any invalid key or value (the same messages as for a file).
+    """
+    if not isinstance(raw, Mapping):
+        fail(source, "(top level)", f"must be a mapping of scenario keys, got {type(raw).__name__}")
+    plain = _plain(raw)
+    for item in overrides:
+        apply_override(plain, item, source=source)
+    folder = Path.cwd() if base_dir is None else Path(base_dir)
+    return _validate(plain, source=source, base_dir=folder.resolve())
+
+
+def _plain(value: Any) -> Any:
+    """A deep copy in the types ``yaml.safe_load`` produces, so validation sees what a file gives.
+
+    The caller's mapping is never modified (overrides are applied to the copy).
+    """
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    tolist = getattr(value, "tolist", None)  # numpy arrays and scalars
+    if callable(tolist) and not isinstance(value, str | bytes):
+        return _plain(tolist())
+    if isinstance(value, Path):
+        return str(value)
+    return value
 
 
 def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:

@@ -50,6 +50,24 @@ def select_controllers(scenario: Scenario, names: Sequence[str]) -> tuple[Contro
     return tuple(by_name[n] for n in names)
 
 
+def loop_settings(scenario: Scenario) -> LoopSettings:
+    """The closed loop's timing and stop rules for ``scenario``."""
+    return LoopSettings(
+        duration_s=scenario.duration_s,
+        control_period_s=scenario.control_period_s,
+        substeps=scenario.substeps,
+        max_position_error_m=scenario.divergence.max_position_error_m,
+        max_tilt_rad=scenario.divergence.max_tilt_rad,
+    )
+
+
+def scenario_plant(scenario: Scenario) -> Plant:
+    """A fresh plant as ``scenario`` specifies it (kind, model, effects, seed)."""
+    return make_plant(
+        scenario.plant.kind, scenario.plant_options(), scenario.plant.model, scenario.base_dir
+    )
+
+
 def run_scenario(
     scenario: Scenario,
     *,
@@ -58,14 +76,7 @@ def run_scenario(
 ) -> list[RunResult]:
     """Fly every selected controller of ``scenario`` and compute its metrics."""
     results = []
-    options = scenario.plant_options()
-    settings = LoopSettings(
-        duration_s=scenario.duration_s,
-        control_period_s=scenario.control_period_s,
-        substeps=scenario.substeps,
-        max_position_error_m=scenario.divergence.max_position_error_m,
-        max_tilt_rad=scenario.divergence.max_tilt_rad,
-    )
+    settings = loop_settings(scenario)
     for spec in select_controllers(scenario, controllers):
         plugin = CONTROLLERS[spec.kind]
         controller = plugin.make(
@@ -75,7 +86,7 @@ def run_scenario(
             control_period_s=scenario.control_period_s,
         )
         controller.name = spec.name
-        plant = make_plant(scenario.plant.kind, options, scenario.plant.model, scenario.base_dir)
+        plant = scenario_plant(scenario)
         progress = progress_factory(spec.name) if progress_factory else None
         started = time.perf_counter()
         try:

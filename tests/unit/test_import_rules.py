@@ -19,7 +19,9 @@ LAYERS = (
     ("quadsim.scenario", "quadsim.plants"),
     ("quadsim.analysis",),
     ("quadsim.sim", "quadsim.recording"),
-    ("quadsim.studies", "quadsim.sweep"),
+    # the Python API and the Gymnasium environment sit beside the studies: they drive the
+    # runner and the plants, and only the command line and the package root stand above them
+    ("quadsim.studies", "quadsim.sweep", "quadsim.api", "quadsim.gym"),
     ("quadsim.cli",),
     ("quadsim",),  # the package root re-exports the public API
 )
