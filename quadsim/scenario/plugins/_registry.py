@@ -31,7 +31,8 @@ class ControllerPlugin(Protocol):
         ...
 
 
-CONTROLLERS: dict[str, type[ControllerPlugin]] = {}
+# Built-ins register classes; installed packages register lazy-loading instances.
+CONTROLLERS: dict[str, type[ControllerPlugin] | ControllerPlugin] = {}
 
 
 def register(kind: str) -> Callable[[type], type]:
