@@ -94,7 +94,7 @@ def simulate(
     for k in range(n):
         x_vec = x_true.to_vector()
         buf.x[k] = x_vec
-        stop_reason = _check(x_vec, ref_table[k, 0:3], settings)
+        stop_reason = check_envelope(x_vec, ref_table[k, 0:3], settings)
         if stop_reason:
             rows = k  # the offending state is described in the reason, not logged
             break
@@ -131,7 +131,8 @@ def _record_command(buf: _Buffers, k: int, cmd: Command, plant: Plant) -> None:
         buf.cost[k] = float(info.get("cost", math.nan))
 
 
-def _check(x: np.ndarray, ref_pos: np.ndarray, settings: LoopSettings) -> str:
+def check_envelope(x: np.ndarray, ref_pos: np.ndarray, settings: LoopSettings) -> str:
+    """Why the state ``x`` (paper order, (12,)) ends the run, or "" if it may go on."""
     if not np.all(np.isfinite(x)):
         return "non-finite state"
     error = float(np.linalg.norm(ref_pos - x[0:3]))

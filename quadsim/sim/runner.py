@@ -11,9 +11,10 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from quadsim.analysis.metrics import compute_metrics
+from quadsim.analysis.metrics import RunMetrics, compute_metrics
 from quadsim.analysis.run import RunResult
 from quadsim.errors import ScenarioError
+from quadsim.log import Log
 from quadsim.plants.base import Plant, PlantOptions
 from quadsim.scenario.loading import ControllerSpec, PlantKind, Scenario
 from quadsim.scenario.plugins import CONTROLLERS
@@ -102,15 +103,19 @@ def run_scenario(
         finally:
             plant.close()
         wall = time.perf_counter() - started
-        metrics = compute_metrics(
-            log,
-            hover_wrench=scenario.vehicle.hover_wrench,
-            band_fraction=scenario.metrics.settling_band_fraction,
-            band_min_m=scenario.metrics.settling_band_min_m,
-            steady_state_window_s=scenario.metrics.steady_state_window_s,
-        )
-        results.append(RunResult(spec, log, metrics, wall))
+        results.append(RunResult(spec, log, score(scenario, log), wall))
     return results
+
+
+def score(scenario: Scenario, log: Log) -> RunMetrics:
+    """The metrics of one run, with the scenario's settling band and steady-state window."""
+    return compute_metrics(
+        log,
+        hover_wrench=scenario.vehicle.hover_wrench,
+        band_fraction=scenario.metrics.settling_band_fraction,
+        band_min_m=scenario.metrics.settling_band_min_m,
+        steady_state_window_s=scenario.metrics.steady_state_window_s,
+    )
 
 
 def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:

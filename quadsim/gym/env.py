@@ -1,0 +1,191 @@
+"""``quadsim/Tracking-v0``: a scenario's tracking task as a Gymnasium environment.
+
+The agent replaces the controller of ``quadsim scenario``: same plant (MuJoCo or analytic, with
+the scenario's effects), same reference, same control period, same divergence rules, and the
+episode is logged and scored exactly like a run (``info["metrics"]`` at the end is the JSON
+entry's ``metrics`` block). Observation, action scaling, reward and seeding: docs/gym.md.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from controllers.base import State, Trajectory
+from quadsim.analysis.results import metrics_entry
+from quadsim.api import ScenarioSource, load_scenario
+from quadsim.errors import ScenarioError
+from quadsim.gym.spaces import OBSERVATION_SIZE, ActionKind, command_from_action, observe
+from quadsim.log import Log
+from quadsim.plants.base import Plant
+
+# The row bookkeeping of ``simulate``, shared so an episode's log has the same rows and columns.
+from quadsim.sim.loop import _Buffers, _record_command, _to_log, check_envelope
+from quadsim.sim.runner import loop_settings, make_plant, score
+
+
+class TrackingEnv(gymnasium.Env):
+    """Track the scenario's reference with rotor-speed or wrench actions.
+
+    Args:
+        scenario: A shipped scenario's name, a YAML path, a mapping or a ``Scenario``.
+        action: ``rotor_speeds`` or ``wrench`` (scaling in ``quadsim.gym.spaces``).
+        overrides: ``key.path=value`` strings, as ``--set``.
+        velocity_weight: Weight of ||v_ref - v||^2 in the reward, s^2.
+        action_weight: Weight of ||action||^2 in the reward, m^2.
+        divergence_penalty: Reward of the step that ends the episode by divergence.
+        initial_position_noise_m: Half-width of a uniform offset added to the scenario's start
+            position at each reset (drawn from the environment's seeded generator).
+        render_mode: Only ``None`` (use ``quadsim scenario --record`` for pictures).
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self,
+        scenario: ScenarioSource = "helical",
+        action: str = "rotor_speeds",
+        *,
+        overrides: Sequence[str] = (),
+        velocity_weight: float = 0.0,
+        action_weight: float = 0.0,
+        divergence_penalty: float = 100.0,
+        initial_position_noise_m: float = 0.0,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None:
+            raise ScenarioError(f"render_mode must be None, got {render_mode!r}")
+        try:
+            self.action_kind = ActionKind(action)
+        except ValueError:
+            valid = ", ".join(k.value for k in ActionKind)
+            raise ScenarioError(f"action must be one of: {valid}; got {action!r}") from None
+        if min(velocity_weight, action_weight, divergence_penalty, initial_position_noise_m) < 0:
+            raise ScenarioError("reward weights, penalty and noise must be >= 0")
+        self.scenario = load_scenario(scenario, overrides)
+        self.settings = loop_settings(self.scenario)
+        self.weights = (velocity_weight, action_weight)
+        self.divergence_penalty = divergence_penalty
+        self.initial_position_noise_m = initial_position_noise_m
+        self.render_mode = render_mode
+        self.max_steps = int(round(self.settings.duration_s / self.settings.control_period_s))
+        self._t = np.arange(self.max_steps + 1) * self.settings.control_period_s
+        ref = self.scenario.reference.sample(self._t)
+        self._ref = np.column_stack(
+            [ref.pos_w, ref.vel_w, ref.acc_w, ref.yaw_rad, ref.yaw_rate_rad_s]
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        self.observation_space = spaces.Box(
+            -np.inf, np.inf, shape=(OBSERVATION_SIZE,), dtype=np.float32
+        )
+        self._plant: Plant | None = None
+        self._buf = _Buffers(self.max_steps + 1)
+        self._k = 0
+        self._done = True
+        self.log: Log | None = None
+        self.measured_state = State.zero()
+
+    @property
+    def reference(self) -> Trajectory:
+        """The trajectory being tracked."""
+        return self.scenario.reference
+
+    @property
+    def time_s(self) -> float:
+        """Time of the current observation, s."""
+        return float(self._t[self._k])
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode on a fresh plant; ``seed`` also seeds the plant's gusts and noise."""
+        super().reset(seed=seed)
+        plant_seed = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
+        self._close_plant()
+        options_ = dataclasses.replace(self.scenario.plant_options(), seed=plant_seed)
+        spec = self.scenario.plant
+        self._plant = make_plant(spec.kind, options_, spec.model, self.scenario.base_dir)
+        x0 = self.scenario.initial_state.to_state()
+        if self.initial_position_noise_m > 0.0:
+            offset = self.np_random.uniform(-1.0, 1.0, 3) * self.initial_position_noise_m
+            x0 = dataclasses.replace(x0, pos_w=x0.pos_w + offset)
+        self._buf = _Buffers(self.max_steps + 1)
+        self._k, self._done, self.log = 0, False, None
+        self._plant_seed = plant_seed
+        x = self._plant.reset(x0)
+        self._buf.x[0] = x.to_vector()
+        return self._observe(), {"t_s": 0.0, "plant_seed": plant_seed}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Hold ``action`` for one control period."""
+        if self._done or self._plant is None:
+            raise RuntimeError("call reset() before step() (the episode has ended)")
+        a = np.asarray(action, dtype=float)
+        cmd = command_from_action(a, self.action_kind, self.scenario.vehicle)
+        _record_command(self._buf, self._k, cmd, self._plant)
+        x = self._plant.advance(self.settings.substeps)
+        self._k += 1
+        k = self._k
+        self._buf.x[k] = x_vec = x.to_vector()
+        reason = check_envelope(x_vec, self._ref[k, 0:3], self.settings)
+        terminated = bool(reason)
+        truncated = not terminated and k == self.max_steps
+        if terminated:  # the offending state is not logged, as in simulate()
+            obs, reward, rows = observe(x, self._ref[k]), -self.divergence_penalty, k
+        else:
+            obs, rows = self._observe(), k + 1
+            error = self._ref[k, 0:3] - x_vec[0:3]
+            v_err = self._ref[k, 3:6] - x_vec[3:6]
+            w_v, w_a = self.weights
+            reward = -self.settings.control_period_s * float(
+                error @ error + w_v * (v_err @ v_err) + w_a * (a @ a)
+            )
+        info: dict[str, Any] = {"t_s": float(self._t[k])}
+        if truncated:
+            _record_command(self._buf, k, cmd, self._plant)  # the last row holds the action too
+        if terminated or truncated:
+            info.update(self._finish(rows, reason))
+        return obs, reward, terminated, truncated, info
+
+    def close(self) -> None:
+        """Release the plant (the MuJoCo drag callback is process-global)."""
+        self._close_plant()
+
+    def _observe(self) -> np.ndarray:
+        assert self._plant is not None
+        k, buf = self._k, self._buf
+        self.measured_state = self._plant.measure()
+        buf.x_measured[k] = self.measured_state.to_vector()
+        buf.speeds_actual[k] = self._plant.rotor_speeds_rad_s()
+        buf.wind[k] = self._plant.wind_w
+        return observe(self.measured_state, self._ref[k])
+
+    def _finish(self, rows: int, reason: str) -> dict[str, Any]:
+        self._done = True
+        meta = {"scenario": self.scenario.name, "source": self.scenario.source}
+        meta |= {"plant": self.scenario.plant.kind.value, "seed": self._plant_seed}
+        kind = self.action_kind.value
+        self.log = _to_log("agent", self._t, self._ref, self._buf, rows, kind, reason, meta)
+        self._close_plant()
+        return {
+            "status": "diverged" if self.log.diverged else "ok",
+            "diverged_at_s": self.log.diverged_at_s,
+            "divergence_reason": reason or None,
+            "metrics": metrics_entry(score(self.scenario, self.log)),
+        }
+
+    def _close_plant(self) -> None:
+        if self._plant is not None:
+            self._plant.close()
+            self._plant = None
+
+    def __del__(self) -> None:
+        # An environment dropped without close(): release the plant, never raise from here.
+        with contextlib.suppress(Exception):
+            self._close_plant()
