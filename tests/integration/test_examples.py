@@ -38,19 +38,49 @@ def test_example_scenario_flies_from_the_cli(path, capsys):
     assert re.search(r"^se3: ok;", out, re.MULTILINE)
 
 
+# Each script with short arguments and a check of what it printed.
+SCRIPT_RUNS = {
+    "compare_se3.py": (
+        ["--duration", "1", "--plant", "analytic"],
+        r"(?m)^lissajous_se3 +se3 .* ok$",
+    ),
+    "gym_speed.py": (["--episodes", "1", "--duration", "0.5"], r"steps/s median \d+"),
+}
+
+
+def test_every_script_has_a_short_run():
+    assert {p.name for p in SCRIPTS} == set(SCRIPT_RUNS)
+
+
 @pytest.mark.nmpc
-@pytest.mark.parametrize("path", SCRIPTS, ids=lambda p: p.name)
-def test_example_script_runs(path):
+@pytest.mark.parametrize("name", sorted(SCRIPT_RUNS))
+def test_example_script_runs(name):
+    args, expected = SCRIPT_RUNS[name]
     done = subprocess.run(
-        [sys.executable, str(path), "--duration", "1", "--plant", "analytic"],
+        [sys.executable, str(EXAMPLES / name), *args], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert re.search(expected, done.stdout), done.stdout
+
+
+def test_compare_script_flies_the_three_controllers_on_both_trajectories():
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(EXAMPLES / "compare_se3.py"),
+            "--duration",
+            "1",
+            "--plant",
+            "analytic",
+        ],
         capture_output=True,
         text=True,
         timeout=300,
     )
-    assert done.returncode == 0, done.stderr
     rows = [line.split() for line in done.stdout.splitlines()[1:]]
-    assert [r[1] for r in rows] == ["nmpc", "pd", "se3"] * 2
-    assert all(r[-1] == "ok" for r in rows)
+    assert [(r[0], r[1], r[-1]) for r in rows] == [
+        (s, c, "ok") for s in ("helical_se3", "lissajous_se3") for c in ("nmpc", "pd", "se3")
+    ]
 
 
 def fly_se3(duration_s):
