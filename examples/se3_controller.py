@@ -14,6 +14,12 @@ types: a scenario flies it with ``kind: python`` and ``class: "se3_controller:SE
 plus two limits a real vehicle needs and the paper leaves out: the horizontal part of F is
 capped at ``max_tilt_rad`` from vertical, and f at the four rotors' maximum thrust. The output
 is the body wrench [f, M1, M2, M3]; the bench's allocation turns it into rotor speeds.
+
+Default gains, picked by hand (not tuned against the metrics): translation as a second-order
+system with natural frequency 2 rad/s and damping 0.9 (``k_x = m w^2``, ``k_v = 2 zeta w m``),
+roll and pitch at 15 rad/s and damping 0.8 on the paper's inertia, yaw at about 10 rad/s, so
+the attitude loop is some 7x faster than the position loop. The tilt cap of 0.6 rad keeps
+torque headroom while the vehicle closes the helix's 3 m start gap.
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ import pytest
 import quadsim
 from quadsim.cli.main import main
 from quadsim.scenario.plugins import CONTROLLERS
-from quadsim.scenario.plugins._entry_points import installed_plugins
+from quadsim.scenario.plugins._entry_points import add_installed, installed_plugins
 
 # A z-only PD on the collective thrust: enough to climb to and hold a hover set-point.
 CONTROLLER = """
@@ -189,7 +189,7 @@ def fake_distribution(folder, entry_points):
     (info / "entry_points.txt").write_text("[quadsim.controllers]\n" + entry_points)
 
 
-def test_installed_package_adds_a_kind_through_the_entry_point_group(user_dir, monkeypatch):
+def test_installed_package_adds_a_kind_through_the_entry_point_group(user_dir, monkeypatch, capsys):
     fake_distribution(
         user_dir,
         "altitude = my_ctl:AltitudeHold\nbroken = no_such_pkg_xyz.mod:C\nnmpc = my_ctl:X\n",
@@ -198,6 +198,10 @@ def test_installed_package_adds_a_kind_through_the_entry_point_group(user_dir, m
     found = installed_plugins()
     assert set(found) >= {"altitude", "broken", "nmpc"}
     assert "my_ctl:AltitudeHold" in found["altitude"].__doc__
+    registry = dict(CONTROLLERS)
+    builtin_nmpc = registry["nmpc"]
+    assert "nmpc" in add_installed(registry)  # a built-in kind is never replaced
+    assert registry["nmpc"] is builtin_nmpc and registry["altitude"].entry_point.name == "altitude"
     for kind in ("altitude", "broken"):
         monkeypatch.setitem(CONTROLLERS, kind, found[kind])
     raw = {
@@ -207,6 +211,12 @@ def test_installed_package_adds_a_kind_through_the_entry_point_group(user_dir, m
         "plant": {"kind": "analytic"},
         "controllers": [{"name": "alt", "kind": "altitude", "config": {"k_z": 5.0}}],
     }
+    assert main(["list"]) == 0
+    listed = capsys.readouterr().out
+    assert (
+        "altitude               installed: my_ctl:AltitudeHold (package fake-quadsim-plugin)"
+        in listed
+    )
     run = quadsim.run(raw)["alt"]
     assert run.status == "ok" and run.entry["config"]["class"] == "my_ctl:AltitudeHold"
     raw["controllers"] = [{"kind": "broken"}]

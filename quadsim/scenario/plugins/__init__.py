@@ -20,14 +20,13 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from quadsim.scenario.plugins._entry_points import installed_plugins
+from quadsim.scenario.plugins._entry_points import add_installed
 from quadsim.scenario.plugins._registry import CONTROLLERS, ControllerPlugin, register
 
 for _module in pkgutil.iter_modules(__path__):
     if not _module.name.startswith("_"):
         importlib.import_module(f"{__name__}.{_module.name}")
 
-for _kind, _plugin in installed_plugins().items():
-    CONTROLLERS.setdefault(_kind, _plugin)  # built-in kinds win
+add_installed(CONTROLLERS)  # after the built-ins, which an installed package cannot replace
 
 __all__ = ["CONTROLLERS", "ControllerPlugin", "register"]

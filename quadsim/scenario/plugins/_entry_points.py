@@ -35,6 +35,17 @@ def installed_plugins() -> dict[str, EntryPointPlugin]:
     return {name: EntryPointPlugin(found[name]) for name in sorted(found)}
 
 
+def add_installed(registry: dict[str, Any]) -> list[str]:
+    """Add every installed kind to ``registry`` unless the name is taken; return those ignored."""
+    ignored = []
+    for kind, plugin in installed_plugins().items():
+        if kind in registry:
+            ignored.append(kind)
+        else:
+            registry[kind] = plugin
+    return ignored
+
+
 class EntryPointPlugin:
     """A controller kind from an installed package, loaded on first use."""
 
