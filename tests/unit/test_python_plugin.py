@@ -180,6 +180,18 @@ def test_bad_class_or_config_fails_at_load(user_dir, target, config, message):
         quadsim.load_scenario(path)
 
 
+@pytest.mark.parametrize("name", ["controllers", "random", "numpy", "hypothesis"])
+def test_a_user_file_never_shadows_the_bench_python_or_an_installed_package(user_dir, name):
+    before = sys.modules.get(name)
+    write(user_dir, f"{name}.py", "class C:\n    pass\n")
+    path = write(user_dir, "s.yaml", scenario_text(f"{name}:C"))
+    with pytest.raises(
+        quadsim.ScenarioError, match=f"module name '{name}' beside the scenario shadows"
+    ):
+        quadsim.load_scenario(path)
+    assert sys.modules.get(name) is before
+
+
 def fake_distribution(folder, entry_points):
     info = folder / "fake_quadsim_plugin-0.1.dist-info"
     info.mkdir()

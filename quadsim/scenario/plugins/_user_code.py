@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import importlib.util
 import sys
 import traceback
 from collections.abc import Iterator
@@ -29,6 +30,13 @@ def import_user_module(name: str, base_dir: Path, *, source: str, where: str) ->
     """
     top = name.split(".")[0]
     beside = (base_dir / f"{top}.py").is_file() or (base_dir / top / "__init__.py").is_file()
+    if beside and _reserved(top):
+        fail(
+            source,
+            where,
+            f"module name '{top}' beside the scenario shadows the installed module of that name "
+            f"({getattr(sys.modules.get(top), '__file__', None) or 'built in'}); rename the file",
+        )
     with _searched_first(base_dir if beside else None):
         if beside:
             _forget_if_elsewhere(top, base_dir)
@@ -64,8 +72,7 @@ def raised_at(exc: BaseException) -> str:
     ]
     if not frames:
         return what
-    installed = tuple({sys.prefix, sys.base_prefix, sys.exec_prefix})
-    own = [f for f in frames if not f.filename.startswith(installed)]
+    own = [f for f in frames if not f.filename.startswith(_installed_prefixes())]
     frame = (own or frames)[-1]
     return f"{frame.filename}:{frame.lineno}: {what}"
 
@@ -83,6 +90,24 @@ def _searched_first(folder: Path | None) -> Iterator[None]:
     finally:
         with contextlib.suppress(ValueError):
             sys.path.remove(entry)
+
+
+def _reserved(top: str) -> bool:
+    """A name the bench or Python already uses: never replaced by a user's file."""
+    if top in ("quadsim", "controllers") or top in sys.stdlib_module_names:
+        return True
+    origin = getattr(sys.modules.get(top), "__file__", None)
+    if origin is None:  # not imported yet: would an ordinary import find an installed one?
+        try:
+            spec = importlib.util.find_spec(top)
+        except (ImportError, ValueError):
+            spec = None
+        origin = spec.origin if spec is not None else None
+    return origin is not None and origin.startswith(_installed_prefixes())
+
+
+def _installed_prefixes() -> tuple[str, ...]:
+    return tuple({sys.prefix, sys.base_prefix, sys.exec_prefix})
 
 
 def _forget_if_elsewhere(top: str, folder: Path) -> None:
