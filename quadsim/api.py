@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from controllers.base import Command, CommandKind, Controller, ReferenceSamples, State, Trajectory
+from quadsim.analysis.report import render
 from quadsim.analysis.results import (
     CSV_COLUMNS,
     csv_table,
@@ -31,6 +32,7 @@ from quadsim.scenario import loading
 from quadsim.scenario.loading import PlantKind, Scenario
 from quadsim.sim.loop import LoopSettings, ProgressFn, simulate
 from quadsim.sim.runner import loop_settings, run_scenario, scenario_plant
+from quadsim.studies.paper.published import published_columns
 
 if TYPE_CHECKING:
     import pandas
@@ -153,6 +155,10 @@ class Results(Mapping[str, RunOutcome]):
     def threshold_failures(self) -> list[str]:
         """One line per missed scenario threshold (empty when all are met)."""
         return list(self.document["thresholds"]["failures"])
+
+    def report(self) -> str:
+        """The text tables ``quadsim scenario`` prints (with the paper's columns if it has them)."""
+        return render(self.document, *published_columns(self.document, self.scenario.paper))
 
     def to_json(self) -> str:
         """The JSON document ``quadsim scenario --json FILE`` writes (NaN as ``null``)."""

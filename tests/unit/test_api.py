@@ -102,6 +102,8 @@ def test_to_pandas_has_the_csv_columns_and_recomputes_the_json_ise(tmp_path):
     written = json.loads((tmp_path / "results.json").read_text())
     assert ise == pytest.approx(written["controllers"]["pd"]["metrics"]["ise"], rel=1e-12)
     assert json.loads(results.to_json()) == written
+    report = results.report()
+    assert report.startswith("scenario helical on the analytic plant, 2 s") and "paper PD" in report
 
 
 def test_run_reports_bad_plant_and_controller_names():
