@@ -6,24 +6,45 @@ independent and reproducible; a run that diverges does not stop the others.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from quadsim.analysis.metrics import compute_metrics
+from quadsim.analysis.metrics import RunMetrics, compute_metrics
 from quadsim.analysis.run import RunResult
 from quadsim.errors import ScenarioError
+from quadsim.log import Log
 from quadsim.plants.base import Plant
 from quadsim.plants.factory import make_plant
 from quadsim.scenario.loading import ControllerSpec, Scenario
 from quadsim.sim.loop import LoopSettings, ProgressFn, simulate
 
 
-def scenario_plant(scenario: Scenario) -> Plant:
-    """A fresh plant for one run of ``scenario`` (a model path is relative to the scenario file)."""
+def loop_settings(scenario: Scenario) -> LoopSettings:
+    """The closed loop's timing and stop rules for ``scenario``."""
+    return LoopSettings(
+        duration_s=scenario.duration_s,
+        control_period_s=scenario.control_period_s,
+        substeps=scenario.substeps,
+        max_position_error_m=scenario.divergence.max_position_error_m,
+        max_tilt_rad=scenario.divergence.max_tilt_rad,
+    )
+
+
+def scenario_plant(scenario: Scenario, *, seed: int | None = None) -> Plant:
+    """A fresh plant for one run of ``scenario`` (a model path is relative to the scenario file).
+
+    Args:
+        scenario: Kind, model, effects and seed of the plant.
+        seed: Replaces the scenario's plant seed (gusts, noise), e.g. per Gymnasium episode.
+    """
+    options = scenario.plant_options()
+    if seed is not None:
+        options = dataclasses.replace(options, seed=seed)
     model = scenario.plant.model
     path = None if model is None else scenario.base_dir / model  # an absolute model stays as is
-    return make_plant(scenario.plant.kind, scenario.plant_options(), path)
+    return make_plant(scenario.plant.kind, options, path)
 
 
 def select_controllers(scenario: Scenario, names: Sequence[str]) -> tuple[ControllerSpec, ...]:
@@ -48,13 +69,7 @@ def run_scenario(
 ) -> list[RunResult]:
     """Fly every selected controller of ``scenario`` and compute its metrics."""
     results = []
-    settings = LoopSettings(
-        duration_s=scenario.duration_s,
-        control_period_s=scenario.control_period_s,
-        substeps=scenario.substeps,
-        max_position_error_m=scenario.divergence.max_position_error_m,
-        max_tilt_rad=scenario.divergence.max_tilt_rad,
-    )
+    settings = loop_settings(scenario)
     for spec in select_controllers(scenario, controllers):
         controller = scenario.make_controller(spec)
         plant = scenario_plant(scenario)
@@ -73,15 +88,19 @@ def run_scenario(
         finally:
             plant.close()
         wall = time.perf_counter() - started
-        metrics = compute_metrics(
-            log,
-            hover_wrench=scenario.vehicle.hover_wrench,
-            band_fraction=scenario.metrics.settling_band_fraction,
-            band_min_m=scenario.metrics.settling_band_min_m,
-            steady_state_window_s=scenario.metrics.steady_state_window_s,
-        )
-        results.append(RunResult(spec, log, metrics, wall))
+        results.append(RunResult(spec, log, score(scenario, log), wall))
     return results
+
+
+def score(scenario: Scenario, log: Log) -> RunMetrics:
+    """The metrics of one run, with the scenario's settling band and steady-state window."""
+    return compute_metrics(
+        log,
+        hover_wrench=scenario.vehicle.hover_wrench,
+        band_fraction=scenario.metrics.settling_band_fraction,
+        band_min_m=scenario.metrics.settling_band_min_m,
+        steady_state_window_s=scenario.metrics.steady_state_window_s,
+    )
 
 
 def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:
