@@ -24,6 +24,11 @@ PAPER_TORQUE_XY_MAX_NM = 2.0
 PAPER_TORQUE_Z_MAX_NM = 1.0
 ROTOR_SPEED_MAX_RAD_S = 1500.0
 
+# Table III's Iz = 0.0307 exceeds Ix + Iy = 0.0306 by 0.33 % (docs/paper-deviations.md, item 9):
+# the triangle rule I_i <= I_j + I_k is enforced up to this relative slack so the paper's vehicle
+# stays valid while an inertia no rigid body can have (a typo, a wrong unit) is refused.
+INERTIA_TRIANGLE_SLACK = 0.005
+
 _KF = PAPER_THRUST_MAX_N / (4.0 * ROTOR_SPEED_MAX_RAD_S**2)
 _F_MAX = _KF * ROTOR_SPEED_MAX_RAD_S**2
 _ARM_OFFSET = PAPER_TORQUE_XY_MAX_NM / (2.0 * _F_MAX)
@@ -50,6 +55,31 @@ class QuadParams:
     yaw_moment_per_thrust_m: float = PAPER_TORQUE_Z_MAX_NM / (2.0 * _F_MAX)
     arm_length_m: float = _ARM_OFFSET * math.sqrt(2.0)
     rotor_speed_max_rad_s: float = ROTOR_SPEED_MAX_RAD_S
+
+    def __post_init__(self) -> None:
+        for name in (
+            "mass_kg", "gravity_m_s2", "kf", "yaw_moment_per_thrust_m", "arm_length_m",
+            "rotor_speed_max_rad_s",
+        ):  # fmt: skip
+            value = getattr(self, name)
+            if not value > 0.0:
+                raise ValueError(f"{name} must be > 0, got {value}")
+        inertia = tuple(self.inertia_kgm2)
+        if not all(i > 0.0 for i in inertia):
+            raise ValueError(f"inertia_kgm2 must be three values > 0, got {list(inertia)}")
+        for k, i in enumerate(inertia):
+            others = sum(inertia) - i
+            if i > others * (1.0 + INERTIA_TRIANGLE_SLACK):
+                raise ValueError(
+                    f"inertia_kgm2 breaks the triangle rule (each axis <= the sum of the other "
+                    f"two, {INERTIA_TRIANGLE_SLACK:.1%} slack for the paper's Iz): axis {k} is "
+                    f"{i} > {others:.6g}, got {list(inertia)}"
+                )
+
+    @property
+    def thrust_to_weight(self) -> float:
+        """Total thrust of four rotors at their limit over the weight; must exceed 1 to fly."""
+        return 4.0 * self.rotor_thrust_max_n / (self.mass_kg * self.gravity_m_s2)
 
     @property
     def rotor_thrust_max_n(self) -> float:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import enum
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -264,28 +264,48 @@ def load_gains(path: str | Path) -> PDGains:
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(f"{path}: cannot read gain file: {exc}") from exc
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        reason = " ".join(str(exc).split())
+        raise ValueError(f"{path}: cannot read gain file: {reason}") from None
+    try:
+        return gains_from_document(data)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+
+
+def gains_from_document(data: Any) -> PDGains:
+    """The gains of a parsed gain file (``{gains: {...}, meta: {...}}``).
+
+    Raises:
+        ValueError: Starting with the offending key path (``gains.kp_x ...``) or ``(top level)``.
+    """
     if not isinstance(data, Mapping):
-        raise ValueError(f"{path}: expected a mapping with key 'gains', got {type(data).__name__}")
-    unknown = sorted(set(data) - {"gains", "meta"})
+        kind = type(data).__name__
+        raise ValueError(f"(top level): expected a mapping with key 'gains', got {kind}")
+    unknown = sorted(str(k) for k in set(data) - {"gains", "meta"})
     if unknown:
-        raise ValueError(f"{path}: unknown key '{unknown[0]}'; expected 'gains' and 'meta'")
+        raise ValueError(f"unknown key '{unknown[0]}'; expected 'gains' and 'meta'")
     gains = data.get("gains")
     if not isinstance(gains, Mapping):
-        raise ValueError(f"{path}: 'gains' must be a mapping of the twelve gains")
-    names = {f.name for f in fields(PDGains)}
-    extra = sorted(set(gains) - names)
+        raise ValueError("'gains' must be a mapping of the twelve gains")
+    extra = sorted(str(k) for k in set(gains) - set(GAIN_ORDER))
     if extra:
-        raise ValueError(f"{path}: unknown gain 'gains.{extra[0]}'; expected one of {GAIN_ORDER}")
+        raise ValueError(f"unknown gain 'gains.{extra[0]}'; expected one of {GAIN_ORDER}")
     for key in GAIN_ORDER:
         if key not in gains:
-            raise ValueError(f"{path}: missing gain 'gains.{key}'")
-        value = gains[key]
-        ok = isinstance(value, int | float) and not isinstance(value, bool)
-        if not ok or not math.isfinite(value) or value < 0:
-            raise ValueError(f"{path}: gains.{key} must be a finite number >= 0, got {value!r}")
+            raise ValueError(f"missing gain 'gains.{key}' (a gain file gives all twelve)")
+        if not _is_gain(gains[key]):
+            raise ValueError(f"gains.{key} must be a finite number >= 0, got {gains[key]!r}")
     return PDGains(**{k: float(gains[k]) for k in GAIN_ORDER})
+
+
+def _is_gain(value: Any) -> bool:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    try:
+        return math.isfinite(float(value)) and value >= 0
+    except OverflowError:  # an integer literal too large for a float
+        return False
 
 
 def save_gains(

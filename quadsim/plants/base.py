@@ -100,6 +100,8 @@ class PlantEffects:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         if self.drag_scale < 0.0 or self.motor_time_constant_s < 0.0:
             raise ValueError("drag_scale and motor_time_constant_s must be >= 0")
+        if self.seed < 0:  # numpy's SeedSequence takes non-negative integers only
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed}")
 
     def effects(self) -> dict[str, Any]:
         """This object's ``PlantEffects`` fields by name (to build the other subclass)."""

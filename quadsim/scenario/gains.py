@@ -9,7 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from controllers.pd.law import PDGains, gains_from_document
 from quadsim.paths import data_dir
+from quadsim.scenario.reading import read_yaml
+from quadsim.scenario.schema import fail
 
 # Table I has one column per paper trajectory: the start of the tuner on each.
 TABLE1_GAINS = {"helix": "table1_helical", "lissajous": "table1_lissajous"}
@@ -45,3 +48,24 @@ def resolve_gains(value: str, base_dir: Path) -> Path:
         return files[value]
     path = Path(value)
     return path if path.is_absolute() else base_dir / path
+
+
+def read_gain_file(path: Path, *, source: str, where: str) -> PDGains:
+    """Read a gain file with the bench's input checks (decoding, duplicates, non-finite, ...).
+
+    Args:
+        path: The gain file.
+        source: The scenario that names it, for messages.
+        where: Key path of the ``gains:`` entry in that scenario (``controllers[1].gains``).
+
+    Raises:
+        ScenarioError: One line naming the scenario key, the gain file, its key path and value.
+    """
+    shown = str(path)
+    if not path.is_file():
+        fail(source, where, f"{shown!r} is not a file (a gain file, see docs/pd.md)")
+    document = read_yaml(path, what="gain", source=f"{source}: {where}: {shown}")
+    try:
+        return gains_from_document(document)
+    except ValueError as exc:
+        fail(source, f"{where}: {shown}:", str(exc))

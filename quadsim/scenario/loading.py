@@ -13,14 +13,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from controllers.params import QuadParams
-from quadsim.errors import ScenarioError
+from quadsim.errors import ModelError
 from quadsim.paths import resolve_shipped
 from quadsim.plants.base import PlantOptions
 from quadsim.scenario.overrides import apply_override
 from quadsim.scenario.plugins import CONTROLLERS
+from quadsim.scenario.reading import read_yaml
 from quadsim.scenario.schema import build, coerce, fail, reject_unknown_keys
 from quadsim.scenario.sections import (
     DivergenceSpec,
@@ -29,6 +28,7 @@ from quadsim.scenario.sections import (
     PlantKind,
     PlantSpec,
 )
+from quadsim.scenario.thresholds import check_thresholds, flatten_thresholds
 from quadsim.scenario.trajectories import TRAJECTORIES
 
 __all__ = [
@@ -85,6 +85,12 @@ class Scenario:
         return int(round(self.control_period_s / self.plant.dt_s))
 
 
+# Bounds on the work one file can ask for (docs/scenarios.md, "Input rules"): 10^6 control
+# steps is 2.8 h at 10 ms (the paper flies 8000) and a ~0.5 GB log; 10^4 physics steps per control
+# period is a 1 us step at 10 ms. Beyond either a typo is far likelier than an experiment.
+MAX_CONTROL_STEPS = 1_000_000
+MAX_SUBSTEPS = 10_000
+
 _TOP_KEYS = (
     "name",
     "description",
@@ -122,20 +128,13 @@ def load_scenario(name_or_path: str | Path, overrides: Sequence[str] = ()) -> Sc
     """
     path = resolve_scenario_path(str(name_or_path))
     source = str(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"{source}: cannot read scenario file ({exc.strerror})") from None
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ScenarioError(
-            f"{source}: not valid YAML{at}: {getattr(exc, 'problem', exc)}"
-        ) from None
+    raw = read_yaml(path, what="scenario")
     if not isinstance(raw, dict):
         fail(source, "(top level)", f"must be a mapping of scenario keys, got {type(raw).__name__}")
+    # Flattened before the overrides: spelling one threshold twice (dotted and nested) in the
+    # file is refused, while --set thresholds.pd.ise=... replaces the file's "pd.ise" entry.
+    if raw.get("thresholds") is not None:
+        raw["thresholds"] = flatten_thresholds(raw["thresholds"], source=source)
     for item in overrides:
         apply_override(raw, item, source=source)
     return _validate(raw, source=source, base_dir=path.parent.resolve())
@@ -149,27 +148,19 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
     name = _scalar(raw, "name", str, source)
     duration = _scalar(raw, "duration_s", float, source)
     period = _scalar(raw, "control_period_s", float, source, default=0.01)
-    if duration <= 0.0:
-        fail(source, "duration_s", f"must be > 0, got {duration}")
     plant = build(PlantSpec, raw.get("plant"), source=source, where="plant")
-    if period <= 0.0 or abs(period / plant.dt_s - round(period / plant.dt_s)) > 1e-9:
-        fail(
-            source,
-            "control_period_s",
-            f"must be a positive multiple of plant.dt_s ({plant.dt_s}), got {period}",
-        )
-    thresholds = _flatten(raw.get("thresholds") or {})
-    if not isinstance(thresholds, dict) or not all(
-        isinstance(v, int | float) and not isinstance(v, bool) for v in thresholds.values()
-    ):
-        fail(source, "thresholds", "must map 'controller.metric' to a number")
+    _check_timing(duration, period, plant.dt_s, source)
+    vehicle = build(QuadParams, raw.get("vehicle"), source=source, where="vehicle")
+    _check_lift(vehicle, plant, source)
+    _check_model(plant, base_dir, source)
+    thresholds = flatten_thresholds(raw.get("thresholds"), source=source)
     controllers = _controllers(raw["controllers"], source=source, base_dir=base_dir)
-    _check_thresholds(thresholds, controllers, source)
+    solvers = {c.name: bool(getattr(CONTROLLERS[c.kind], "has_solver", False)) for c in controllers}
     return Scenario(
         name=name,
         source=source,
         base_dir=base_dir,
-        description=str(raw.get("description", "")),
+        description=_scalar(raw, "description", str, source, default=""),
         duration_s=duration,
         control_period_s=period,
         initial_state=build(
@@ -177,13 +168,74 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
         ),
         reference=_reference(raw["reference"], source=source),
         plant=plant,
-        vehicle=build(QuadParams, raw.get("vehicle"), source=source, where="vehicle"),
+        vehicle=vehicle,
         controllers=controllers,
         metrics=build(MetricSpec, raw.get("metrics"), source=source, where="metrics"),
         divergence=build(DivergenceSpec, raw.get("divergence"), source=source, where="divergence"),
-        thresholds={str(k): float(v) for k, v in thresholds.items()},
+        thresholds=check_thresholds(thresholds, solvers, source=source),
         paper=_scalar(raw, "paper", str, source, default=None),
     )
+
+
+def _check_timing(duration: float, period: float, dt_s: float, source: str) -> None:
+    if duration <= 0.0:
+        fail(source, "duration_s", f"must be > 0, got {duration}")
+    if period <= 0.0 or abs(period / dt_s - round(period / dt_s)) > 1e-9:
+        fail(
+            source,
+            "control_period_s",
+            f"must be a positive multiple of plant.dt_s ({dt_s}), got {period}",
+        )
+    if period > duration:
+        fail(source, "control_period_s", f"must be <= duration_s ({duration}), got {period}")
+    if duration / period > MAX_CONTROL_STEPS:
+        fail(
+            source,
+            "duration_s",
+            f"asks for {duration / period:.3g} control steps (duration_s / control_period_s); "
+            f"at most {MAX_CONTROL_STEPS} are allowed, got {duration}",
+        )
+    if round(period / dt_s) > MAX_SUBSTEPS:
+        fail(
+            source,
+            "plant.dt_s",
+            f"gives {period / dt_s:.3g} physics steps per control period; at most "
+            f"{MAX_SUBSTEPS} are allowed, got {dt_s}",
+        )
+
+
+def _check_lift(vehicle: QuadParams, plant: PlantSpec, source: str) -> None:
+    ratio = vehicle.thrust_to_weight
+    if ratio <= 1.0:
+        fail(
+            source,
+            "vehicle.rotor_speed_max_rad_s",
+            f"cannot lift the vehicle: four rotors at {vehicle.rotor_speed_max_rad_s} rad/s give "
+            f"{ratio:.3g} x its weight; needs > 1 (raise it or kf, or lower mass_kg)",
+        )
+    if ratio / plant.mass_scale <= 1.0:
+        fail(
+            source,
+            "plant.mass_scale",
+            f"makes the plant too heavy to fly: thrust / weight = {ratio / plant.mass_scale:.3g} "
+            f"(needs > 1, i.e. mass_scale < {ratio:.3g}), got {plant.mass_scale}",
+        )
+
+
+def _check_model(plant: PlantSpec, base_dir: Path, source: str) -> None:
+    """A model file named in the scenario must be an MJCF quadrotor, checked before any flight."""
+    if plant.model is None:
+        return
+    path = Path(plant.model) if Path(plant.model).is_absolute() else base_dir / plant.model
+    if not path.is_file():
+        fail(source, "plant.model", f"{str(path)!r} is not a file (an MJCF .xml quadrotor model)")
+    if plant.kind is PlantKind.MUJOCO:
+        from quadsim.plants.mujoco import load_quadrotor_model
+
+        try:
+            load_quadrotor_model(path)
+        except ModelError as exc:
+            fail(source, "plant.model", f"is not a usable model: {exc}")
 
 
 def _scalar(raw: dict, key: str, tp: type, source: str, default: Any = ...) -> Any:
@@ -200,7 +252,7 @@ def _reference(raw: Any, *, source: str) -> Any:
     if not isinstance(raw, dict) or "kind" not in raw:
         fail(source, "reference", "must be a mapping with a 'kind' key")
     kind = raw["kind"]
-    if kind not in TRAJECTORIES:
+    if not isinstance(kind, str) or kind not in TRAJECTORIES:
         fail(
             source,
             "reference.kind",
@@ -219,7 +271,7 @@ def _controllers(raw: Any, *, source: str, base_dir: Path) -> tuple[ControllerSp
         if not isinstance(entry, dict) or "kind" not in entry:
             fail(source, where, "must be a mapping with 'kind' (and optionally 'name')")
         kind = entry["kind"]
-        if kind not in CONTROLLERS:
+        if not isinstance(kind, str) or kind not in CONTROLLERS:
             fail(
                 source,
                 f"{where}.kind",
@@ -237,29 +289,3 @@ def _controllers(raw: Any, *, source: str, base_dir: Path) -> tuple[ControllerSp
         config = CONTROLLERS[kind].validate(body, source=source, where=where, base_dir=base_dir)
         specs.append(ControllerSpec(name=name, kind=kind, config=config, paper_column=paper))
     return tuple(specs)
-
-
-def _flatten(node: Any, prefix: str = "") -> Any:
-    """``{nmpc: {ise: 6}}`` and ``{nmpc.ise: 6}`` both become ``{"nmpc.ise": 6}``."""
-    if not isinstance(node, dict):
-        return node
-    flat: dict[str, Any] = {}
-    for key, value in node.items():
-        path = f"{prefix}{key}"
-        if isinstance(value, dict):
-            flat.update(_flatten(value, f"{path}."))
-        else:
-            flat[path] = value
-    return flat
-
-
-def _check_thresholds(thresholds: dict, controllers: Sequence[ControllerSpec], source: str) -> None:
-    names = {c.name for c in controllers}
-    for key in thresholds:
-        owner = str(key).split(".", 1)[0]
-        if owner not in names or "." not in str(key):
-            fail(
-                source,
-                f"thresholds.{key}",
-                f"must be 'CONTROLLER.METRIC' with CONTROLLER one of: {', '.join(sorted(names))}",
-            )

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-import yaml
-
 from quadsim.errors import ScenarioError
+from quadsim.scenario.reading import parse_yaml
 from quadsim.scenario.schema import fail
 
 
@@ -15,8 +14,10 @@ def apply_override(raw: dict, item: str, *, source: str) -> None:
     key, sep, text = item.partition("=")
     if not sep or not key:
         raise ScenarioError(f"--set {item!r}: expected KEY.PATH=VALUE, e.g. plant.mass_scale=1.2")
-    value = yaml.safe_load(text) if text else None
     parts = key.split(".")
+    if not all(parts):
+        raise ScenarioError(f"--set {item!r}: empty part in key path {key!r}")
+    value = parse_yaml(text, source=f"{source}: --set", where=key) if text else None
     node: Any = raw
     for depth, part in enumerate(parts):
         last = depth == len(parts) - 1
@@ -28,6 +29,10 @@ def apply_override(raw: dict, item: str, *, source: str) -> None:
             else:
                 node = node[index]
         elif isinstance(node, dict):
+            rest = ".".join(parts[depth:])
+            if rest in node:  # a dotted key of the file (``thresholds: {pd.ise: 6}``)
+                node[rest] = value
+                return
             if last:
                 node[part] = value
             else:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import enum
+import math
 import types
 import typing
 from collections.abc import Mapping, Sequence
@@ -65,9 +66,9 @@ def build(cls: type[T], data: Any, *, source: str, where: str) -> T:
         raise
     except ValueError as exc:
         message = str(exc)
-        first = message.split(" ", 1)[0]
-        # Range checks start with the offending field's name: report its full key path.
-        if first in fields:
+        first = message.split(" ", 1)[0].removeprefix(f"{cls.__name__}.")
+        # Range checks start with the offending field's name (or Class.field): report its path.
+        if first in fields and " " in message:
             fail(source, _join(where, first), message.split(" ", 1)[1])
         fail(source, f"{where}:" if where else "", message)
 
@@ -135,7 +136,13 @@ def _coerce_scalar(tp: Any, value: Any, *, source: str, where: str) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             fail(source, where, f"must be a number, got {_describe(value)}")
-        return float(value)
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number):
+            fail(source, where, f"must be a finite number, got {value!r}")
+        return number
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
             fail(source, where, f"must be an integer, got {_describe(value)}")

@@ -40,6 +40,22 @@ class InitialState:
     euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     omega_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
+    def __post_init__(self) -> None:
+        # Generous physical bounds: beyond them the first physics step overflows or a typo is
+        # certain. Pitch stays off +/- pi/2, where the ZYX angles are singular.
+        limits = {"pos_w": 1.0e4, "vel_w": 1.0e3, "omega_b": 1.0e3}
+        for name, limit in limits.items():
+            if max(abs(v) for v in getattr(self, name)) > limit:
+                raise ValueError(
+                    f"{name} entries must be within +/-{limit:g}, got {getattr(self, name)}"
+                )
+        roll, pitch, yaw = self.euler_rad
+        if abs(roll) > np.pi or abs(pitch) >= np.pi / 2 or abs(yaw) > np.pi:
+            raise ValueError(
+                f"euler_rad must be roll, yaw in [-pi, pi] and pitch in (-pi/2, pi/2), "
+                f"got {self.euler_rad}"
+            )
+
     def to_state(self) -> State:
         """As a ``State``."""
         return State(

@@ -31,6 +31,9 @@ class Dist(enum.StrEnum):
     LOG_UNIFORM = "log_uniform"
 
 
+MAX_GRID_VALUES = 10_000
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class RangeSpec:
     """A grid axis ``{start, stop, num}``: ``num`` evenly spaced values, both ends included."""
@@ -40,8 +43,10 @@ class RangeSpec:
     num: int
 
     def __post_init__(self) -> None:
-        if self.num < 1:
-            raise ValueError(f"num must be >= 1, got {self.num}")
+        # The sweep's run limit (spec.MAX_SWEEP_RUNS) is checked later, on the product of every
+        # axis; this bound keeps one axis from allocating gigabytes before that check.
+        if not 1 <= self.num <= MAX_GRID_VALUES:
+            raise ValueError(f"num must be >= 1 (and <= {MAX_GRID_VALUES}), got {self.num}")
 
     def values(self) -> tuple[float, ...]:
         """The grid values, rounded to 12 digits so ``0.1 * 3`` prints as ``0.3``."""

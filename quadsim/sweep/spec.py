@@ -16,10 +16,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from quadsim.errors import ScenarioError
 from quadsim.scenario.loading import Scenario, load_scenario
+from quadsim.scenario.reading import read_yaml
 from quadsim.scenario.schema import build, coerce, fail, reject_unknown_keys
 from quadsim.sweep.axes import (
     WIND_DIRECTION,
@@ -30,6 +30,10 @@ from quadsim.sweep.axes import (
     with_wind,
     yaml_value,
 )
+
+# Runs one sweep file may plan (points x samples x seeds). Every point is validated at load
+# (~5 ms each), and 10^4 runs of the 80 s paper scenario are ~2 days on 2 cores: more is a typo.
+MAX_SWEEP_RUNS = 10_000
 
 _TOP_KEYS = (
     "name",
@@ -52,8 +56,10 @@ class RandomSpec:
     axes: dict[str, Any]
 
     def __post_init__(self) -> None:
-        if self.samples < 1:
-            raise ValueError(f"samples must be >= 1, got {self.samples}")
+        if not 1 <= self.samples <= MAX_SWEEP_RUNS:
+            raise ValueError(f"samples must be >= 1 (and <= {MAX_SWEEP_RUNS}), got {self.samples}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be >= 0, got {self.seed}")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -103,12 +109,7 @@ def load_sweep(path: str | Path) -> tuple[Sweep, Scenario]:
             override that does not validate.
     """
     source = str(path)
-    try:
-        raw = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise ScenarioError(f"{source}: cannot read sweep file ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{source}: not valid YAML: {exc}".splitlines()[0]) from None
+    raw = read_yaml(path, what="sweep")
     if not isinstance(raw, dict):
         fail(source, "(top level)", "must be a mapping of sweep keys")
     reject_unknown_keys(raw, _TOP_KEYS, source=source, where="")
@@ -117,22 +118,38 @@ def load_sweep(path: str | Path) -> tuple[Sweep, Scenario]:
     ref = _scenario_ref(coerce(str, raw["scenario"], source=source, where="scenario"), path)
     overrides = _mapping(raw.get("overrides"), source, "overrides")
     grid, rnd, random_axes = _axes(raw, source)
+    seeds = _seeds(raw.get("seeds"), source)
+    _check_size(source, grid, rnd, seeds)
     _check_keys(source, [k for k, _ in overrides], [k for k, _ in grid + random_axes])
     base = _load_base(source, ref, overrides)
     controllers = _controllers(raw.get("controllers"), base, source)
     sweep = Sweep(
         name=coerce(str, raw.get("name", Path(path).stem), source=source, where="name"),
         source=source,
-        description=str(raw.get("description", "")),
+        description=coerce(str, raw.get("description", ""), source=source, where="description"),
         scenario=ref,
         controllers=controllers,
         overrides=overrides,
         grid=grid,
         random=rnd,
         random_axes=random_axes,
-        seeds=_seeds(raw.get("seeds"), base.plant.seed, source),
+        seeds=seeds or (base.plant.seed,),
     )
     return sweep, base
+
+
+def _check_size(source: str, grid: tuple, rnd: RandomSpec | None, seeds: tuple) -> None:
+    runs = 1
+    for _, values in grid:
+        runs *= len(values)
+    runs *= (rnd.samples if rnd else 1) * max(len(seeds), 1)
+    if runs > MAX_SWEEP_RUNS:
+        fail(
+            source,
+            "grid",
+            f"plans {runs} runs (grid points x random samples x seeds); at most "
+            f"{MAX_SWEEP_RUNS} per sweep file, split it into several sweeps",
+        )
 
 
 def _axes(raw: dict, source: str) -> tuple[tuple, RandomSpec | None, tuple]:
@@ -276,18 +293,19 @@ def _controllers(node: Any, base: Scenario, source: str) -> tuple[str, ...]:
     return names
 
 
-def _seeds(node: Any, default: int, source: str) -> tuple[int, ...]:
+def _seeds(node: Any, source: str) -> tuple[int, ...]:
+    """The seeds: a count or a list; ``()`` when absent (the base scenario's seed is used)."""
     if node is None:
-        return (default,)
+        return ()
     if isinstance(node, int) and not isinstance(node, bool):
-        if node < 1:
-            fail(source, "seeds", f"count must be >= 1, got {node}")
+        if not 1 <= node <= MAX_SWEEP_RUNS:
+            fail(source, "seeds", f"count must be >= 1 (and <= {MAX_SWEEP_RUNS}), got {node}")
         return tuple(range(node))
     seeds = coerce(tuple[int, ...], node, source=source, where="seeds")
-    if not seeds or len(set(seeds)) != len(seeds):
+    if not seeds or len(set(seeds)) != len(seeds) or min(seeds) < 0:
         fail(
             source,
             "seeds",
-            f"must be a count or a non-empty list of distinct integers, got {node!r}",
+            f"must be a count or a non-empty list of distinct integers >= 0, got {node!r}",
         )
     return seeds

@@ -10,6 +10,8 @@ Cases are grouped by class (the id prefix): ``encoding``, ``nonfinite``, ``dupli
 ``sweep``, ``set``.
 """
 
+# ruff: noqa: E501  (the corpus is a table: one case per line reads better than wrapped)
+
 from __future__ import annotations
 
 import copy
@@ -108,7 +110,7 @@ SCENARIO_CASES: list[Case] = [
     ("duplicate-top", {"s.yaml": BASE_TEXT + "duration_s: 80.0\n"}, [], "duration_s"),
     ("duplicate-nested", {"s.yaml": BASE_TEXT.replace("  kind: analytic\n", "  kind: analytic\n  kind: mujoco\n")}, [], "plant.kind"),
     ("duplicate-flow", {"s.yaml": BASE_TEXT.replace("reference:\n  kind: helix\n", "reference: {kind: helix, radius_m: 1.0, radius_m: 2.0}\n")}, [], "reference.radius_m"),
-    ("duplicate-in-list-entry", {"s.yaml": BASE_TEXT.replace("  name: pd\n", "  name: pd\n  name: pd2\n", 1)}, [], "controllers[0].name"),
+    ("duplicate-in-list-entry", {"s.yaml": BASE_TEXT.replace("- name: pd\n", "- name: pd\n  name: pd2\n", 1)}, [], "controllers[0].name"),
     ("duplicate-threshold-spelling", {"s.yaml": _edit("thresholds", {"pd.ise": 1.0, "pd": {"ise": 2.0}})}, [], "thresholds.pd.ise"),
     # --- structure
     ("structure-deep-list", {"s.yaml": BASE_TEXT + f"description: {_deep_list(5000)}\n"}, [], "deep"),
@@ -119,7 +121,7 @@ SCENARIO_CASES: list[Case] = [
     ("structure-truncated", {"s.yaml": BASE_TEXT.replace("reference:\n  kind: helix\n", "reference: {kind: helix\n")}, [], "YAML"),
     ("structure-unhashable-key", {"s.yaml": BASE_TEXT + "? [a, b]\n: 1\n"}, [], "YAML"),
     ("structure-python-tag", {"s.yaml": BASE_TEXT + "description: !!python/object:os.system ls\n"}, [], "YAML"),
-    ("structure-aliases", {"s.yaml": BASE_TEXT.replace("thresholds:\n", LAUGHS.replace("\n", "\n  ").join(["thresholds:\n  ", "\n"]))}, [], "thresholds"),
+    ("structure-aliases", {"s.yaml": BASE_TEXT.replace("thresholds:\n", LAUGHS.replace("\n", "\n  ").join(["thresholds:\n  ", "\n"]))}, [], "alias"),
     ("structure-int-key", {"s.yaml": BASE_TEXT.replace("  kind: analytic\n", "  kind: analytic\n  1: 2\n")}, [], "plant.1"),
     # --- size
     ("size-huge-file", {"s.yaml": BASE_TEXT + ("# padding padding padding padding\n" * 40_000)}, [], "large"),
@@ -152,12 +154,17 @@ SCENARIO_CASES: list[Case] = [
     ("type-description-list", {"s.yaml": _edit("description", [1, 2])}, [], "description"),
     ("range-negative-seed", {"s.yaml": _edit("plant.seed", -1)}, [], "plant.seed"),
     ("range-period", {"s.yaml": _edit("control_period_s", 0.0015)}, [], "control_period_s"),
-    ("range-max-tilt-zero", {"s.yaml": _edit("controllers.1.config", {"horizon": 0})}, [], "controllers[1].config.horizon"),
+    ("range-horizon-zero", {"s.yaml": _edit("controllers.1.config", {"horizon": 0})}, [], "controllers[1].config: NMPCConfig needs 1 <= control_horizon <= horizon"),
 ]  # fmt: skip
 
 
 def _model_case(name: str, model: str, files: dict[str, str | bytes], fragment: str) -> Case:
-    return (name, {"s.yaml": _edit("plant", {"kind": "mujoco", "model": model}), **files}, [], fragment)
+    return (
+        name,
+        {"s.yaml": _edit("plant", {"kind": "mujoco", "model": model}), **files},
+        [],
+        fragment,
+    )
 
 
 MODEL_CASES: list[Case] = [
@@ -178,12 +185,12 @@ GAIN_CASES: list[Case] = [
     _gains_case("gains-binary", bytes(range(256)) * 2, "UTF-8"),
     _gains_case("gains-nan", GAINS_TEXT.replace("kp_x: 0.1200", "kp_x: .nan"), "gains.kp_x"),
     _gains_case("gains-duplicate", GAINS_TEXT.replace("gains:\n", "gains:\n  kp_z: 1.0\n", 1), "gains.kp_z"),
-    _gains_case("gains-missing", "gains: {kp_x: 1.0}\n", "gains.kp_y"),
+    _gains_case("gains-missing", "gains: {kp_x: 1.0}\n", "missing gain 'gains.kp_z'"),
     _gains_case("gains-list", "- 1\n- 2\n", "(top level)"),
     _gains_case("gains-inf", GAINS_TEXT.replace("kd_psi: 280.7893", "kd_psi: .inf"), "gains.kd_psi"),
     _gains_case("gains-meta-nan", GAINS_TEXT.replace("trajectory: helix", "trajectory: .nan"), "meta.trajectory"),
     _gains_case("gains-deep-meta", GAINS_TEXT + f"meta: {_deep_list(5000)}\n", "deep"),
-    _gains_case("gains-negative", "gains: {" + ", ".join(f"{k}: -1.0" for k in ("kp_x", "kd_x", "kp_y", "kd_y", "kp_z", "kd_z", "kp_phi", "kd_phi", "kp_theta", "kd_theta", "kp_psi", "kd_psi")) + "}\n", "gains.kp_x"),
+    _gains_case("gains-negative", "gains: {" + ", ".join(f"{k}: -1.0" for k in ("kp_x", "kd_x", "kp_y", "kd_y", "kp_z", "kd_z", "kp_phi", "kd_phi", "kp_theta", "kd_theta", "kp_psi", "kd_psi")) + "}\n", "gains.kp_z must be a finite number >= 0, got -1.0"),
     ("gains-missing-file", {"s.yaml": _edit("controllers.0.gains", "nope.yaml")}, [], "nope.yaml"),
     ("gains-unknown-name", {"s.yaml": _edit("controllers.0.gains", "table9")}, [], "controllers[0].gains"),
 ]  # fmt: skip
@@ -290,3 +297,35 @@ def test_broken_sweep_file_exits_2_with_one_line(case, tmp_path, capsys, no_flig
 
 def test_corpus_has_at_least_50_files():
     assert len(SCENARIO_ALL) + len(SWEEP_CASES) >= 50
+
+
+def test_internal_error_is_one_line_naming_the_report_file(monkeypatch, tmp_path, capsys):
+    def bug(*args: object, **kwargs: object) -> None:
+        raise ZeroDivisionError("a bug of ours")
+
+    monkeypatch.setattr("quadsim.cli.scenario.load_scenario", bug)
+    monkeypatch.setenv("QUADSIM_CRASH_DIR", str(tmp_path))
+    monkeypatch.delenv("QUADSIM_DEBUG", raising=False)
+    assert main(["scenario", "helical", "--quiet"]) == 3
+    err = capsys.readouterr().err.strip()
+    (report,) = tmp_path.glob("quadsim-internal-error-*.txt")
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith("quadsim: internal error: ZeroDivisionError: a bug of ours")
+    assert str(report) in err and "report it" in err and "--debug" in err
+    text = report.read_text()
+    assert "quadsim scenario helical --quiet" in text and "Traceback" in text and "in bug" in text
+
+
+@pytest.mark.parametrize("how", ["flag", "env"])
+def test_debug_shows_the_traceback(how, monkeypatch):
+    def bug(*args: object, **kwargs: object) -> None:
+        raise ZeroDivisionError("a bug of ours")
+
+    monkeypatch.setattr("quadsim.cli.scenario.load_scenario", bug)
+    argv = ["scenario", "helical", "--quiet"]
+    if how == "flag":
+        argv.append("--debug")
+    else:
+        monkeypatch.setenv("QUADSIM_DEBUG", "1")
+    with pytest.raises(ZeroDivisionError, match="a bug of ours"):
+        main(argv)

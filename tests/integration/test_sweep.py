@@ -113,15 +113,31 @@ def test_sweep_starts_its_own_dask_cluster_when_no_address(sweep_file, tmp_path)
     assert len(table(tmp_path / "out")) == 2
 
 
-def test_sweep_records_a_run_that_raises_and_goes_on(sweep_file, tmp_path, capsys):
-    text = SWEEP.replace("  plant.mass_scale: [0.9, 1.1]", "  plant.model: [null, missing.xml]")
+def test_sweep_records_a_run_that_raises_and_goes_on(sweep_file, tmp_path, capsys, monkeypatch):
+    # Every input is checked at load, so a run can only raise on a fault after it: here the
+    # model file of half the runs disappears once the sweep has validated and warmed up.
+    import shutil
+
+    import quadsim.cli.sweep as sweep_cli
+
+    model = tmp_path / "m.xml"
+    shutil.copy(data_dir("models") / "quadrotor.xml", model)
+    real_warm_up = sweep_cli.warm_up
+
+    def warm_up_then_lose_the_model(*args, **kwargs):
+        real_warm_up(*args, **kwargs)
+        model.unlink()
+
+    monkeypatch.setattr(sweep_cli, "warm_up", warm_up_then_lose_the_model)
+    text = SWEEP.replace("  plant.mass_scale: [0.9, 1.1]", "  plant.model: [null, m.xml]")
     sweep_file.write_text(text)
     assert sweep(sweep_file, tmp_path / "out") == 1
     rows = table(tmp_path / "out")
     failed = [r for r in rows if r["status"] == "error"]
     assert len(rows) == 8 and len(failed) == 4
-    assert all(r["set.plant.model"] == "missing.xml" for r in failed)
-    assert all(r["message"].startswith("ModelError: ") and r["ise"] == "" for r in failed)
+    assert all(r["set.plant.model"] == "m.xml" for r in failed)
+    assert all(r["message"].startswith("ScenarioError: ") and r["ise"] == "" for r in failed)
+    assert all("plant.model" in r["message"] for r in failed)
     assert "4 runs raised" in capsys.readouterr().err
     assert "errors 50%" in (tmp_path / "out" / "summary.md").read_text()
 

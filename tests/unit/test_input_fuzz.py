@@ -37,7 +37,7 @@ from quadsim.scenario.loading import Scenario, load_scenario
 from quadsim.sim.runner import make_plant
 from quadsim.sweep.spec import expand, load_sweep
 
-MAX_EXAMPLES = 120
+MAX_EXAMPLES = 250
 HANG_S = 20
 
 FUZZ = settings(
@@ -91,7 +91,13 @@ def _alarm(seconds: int) -> Iterator[None]:
 
 def _paths(node: Any, prefix: tuple = ()) -> list[tuple]:
     found = []
-    items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
+    items = (
+        node.items()
+        if isinstance(node, dict)
+        else enumerate(node)
+        if isinstance(node, list)
+        else ()
+    )
     for key, value in items:
         found.append((*prefix, key))
         found.extend(_paths(value, (*prefix, key)))
@@ -105,11 +111,16 @@ def _parent(doc: Any, path: tuple) -> Any:
 
 
 def _scalar(value: Any) -> str:
-    return yaml.safe_dump(value, default_flow_style=True, width=10**6).strip().removesuffix("...").strip()
+    return (
+        yaml.safe_dump(value, default_flow_style=True, width=10**6)
+        .strip()
+        .removesuffix("...")
+        .strip()
+    )
 
 
 def emit(node: Any, indent: int = 0, repeat: tuple[int, Any, Any] | None = None) -> list[str]:
-    """Block YAML of ``node``; ``repeat=(id(mapping), key, value)`` writes that key a second time."""
+    """Block YAML of ``node``; ``repeat=(id(mapping), key, value)`` writes that key again."""
     pad = " " * indent
     lines: list[str] = []
     if isinstance(node, dict):

@@ -11,7 +11,13 @@ from controllers.params import DragParams, QuadParams
 
 
 class ControllerPlugin(Protocol):
-    """How a scenario's ``controllers:`` entry becomes a controller (see the package docstring)."""
+    """How a scenario's ``controllers:`` entry becomes a controller (see the package docstring).
+
+    ``has_solver`` says whether its runs report solver statistics (``solver.*`` metrics), so a
+    threshold on them can be checked at load time.
+    """
+
+    has_solver: bool
 
     @staticmethod
     def validate(body: dict, *, source: str, where: str, base_dir: Path) -> Any:

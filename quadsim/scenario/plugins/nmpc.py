@@ -25,6 +25,8 @@ class NMPCEntry:
 class NMPCPlugin:
     """Fixed-weight NMPC of the paper; wrench output (key: config, see docs/nmpc.md)."""
 
+    has_solver = True
+
     @staticmethod
     def validate(body: dict, *, source: str, where: str, base_dir: Path) -> NMPCConfig:
         """Check the keys and every ``NMPCConfig`` value."""

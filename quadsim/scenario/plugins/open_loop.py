@@ -40,6 +40,8 @@ class OpenLoop:
 class OpenLoopPlugin:
     """Scenario entry ``{kind: open_loop, rotor_speeds_rad_s: [w1, w2, w3, w4]}``."""
 
+    has_solver = False
+
     @staticmethod
     def validate(body: dict, *, source: str, where: str, base_dir: Path) -> OpenLoopConfig:
         """Check the entry's keys."""

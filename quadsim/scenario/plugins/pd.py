@@ -7,8 +7,8 @@ from pathlib import Path
 from typing import Any
 
 from controllers.params import DragParams, QuadParams
-from controllers.pd.law import CascadedPD, PDGains, PDOptions, load_gains
-from quadsim.scenario.gains import resolve_gains
+from controllers.pd.law import CascadedPD, PDGains, PDOptions
+from quadsim.scenario.gains import read_gain_file, resolve_gains
 from quadsim.scenario.plugins._registry import register
 from quadsim.scenario.schema import build, fail
 
@@ -40,6 +40,8 @@ class PDConfig:
 class PDPlugin:
     """Cascaded PD of the paper; rotor-speed output (keys: gains, options)."""
 
+    has_solver = False
+
     @staticmethod
     def validate(body: dict, *, source: str, where: str, base_dir: Path) -> PDConfig:
         """Check the keys and read the gain file now, so a bad file fails at load time."""
@@ -48,10 +50,7 @@ class PDPlugin:
             path = resolve_gains(entry.gains, base_dir)
         except KeyError as exc:
             fail(source, f"{where}.gains", exc.args[0])
-        try:
-            gains = load_gains(path)
-        except ValueError as exc:
-            fail(source, f"{where}.gains:", str(exc))
+        gains = read_gain_file(path, source=source, where=f"{where}.gains")
         return PDConfig(gains, path, entry.options)
 
     @staticmethod

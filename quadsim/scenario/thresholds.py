@@ -1,0 +1,98 @@
+"""The ``thresholds:`` section, checked at load time against the metrics a run really reports.
+
+A threshold is ``CONTROLLER.METRIC: limit``, an upper bound on a dotted key of the controller's
+``results.json`` entry (``docs/outputs.md``). The catalogue below is those keys; it lives here,
+below the analysis layer that produces them, so a typo fails before any flight. The invariant
+suite (``tests/integration/test_invariants.py``) checks it equals what real runs report, so the
+two cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping
+from typing import Any
+
+from quadsim.scenario.schema import fail
+
+AXES = ("x", "y", "z")
+AXIS_METRICS = ("settling_time_s", "overshoot_m", "steady_state_error_m")
+RUN_METRICS = (
+    "ise", "itae", "rmse_m", "max_error_m", "final_error_m", "control_effort",
+    "saturation_time_s", "duration_s", "wall_s", "diverged_at_s",
+)  # fmt: skip
+TIMINGS = ("median", "p95", "p99", "max")
+SOLVER_METRICS = ("failures", "not_converged", "iterations_mean")
+
+
+def metric_names(*, has_solver: bool) -> tuple[str, ...]:
+    """Every key a threshold may name for a controller (solver keys only for solver ones)."""
+    names = [*RUN_METRICS]
+    names += [f"axes.{a}.{m}" for a in AXES for m in AXIS_METRICS]
+    names += [f"controller_ms.{t}" for t in TIMINGS]
+    if has_solver:
+        names += [f"solver.{m}" for m in SOLVER_METRICS]
+        names += [f"solver.solve_ms.{t}" for t in TIMINGS]
+    return tuple(names)
+
+
+def flatten_thresholds(node: Any, *, source: str) -> dict[str, Any]:
+    """``{pd: {ise: 6}}`` and ``{pd.ise: 6}`` both become ``{"pd.ise": 6}``; both at once fail."""
+    if node is None:
+        return {}
+    if not isinstance(node, Mapping):
+        fail(source, "thresholds", f"must map 'CONTROLLER.METRIC' to a number, got {node!r}")
+    flat: dict[str, Any] = {}
+    stack = [("", node)]
+    while stack:
+        prefix, mapping = stack.pop()
+        for key, value in mapping.items():
+            path = f"{prefix}{key}"
+            if isinstance(value, Mapping):
+                stack.append((f"{path}.", value))
+            elif path in flat:
+                fail(source, f"thresholds.{path}", "is given twice (nested and dotted spellings)")
+            else:
+                flat[path] = value
+    return flat
+
+
+def check_thresholds(
+    thresholds: Mapping[str, Any], solvers: Mapping[str, bool], *, source: str
+) -> dict[str, float]:
+    """Validate names and limits; return ``{"controller.metric": limit}``.
+
+    Args:
+        thresholds: Flattened thresholds.
+        solvers: Controller name -> whether its plug-in reports solver statistics.
+        source: The scenario file, for messages.
+
+    Raises:
+        ScenarioError: Unknown controller or metric (with the closest valid name), or a limit
+            that is not a finite number.
+    """
+    checked = {}
+    for key, limit in thresholds.items():
+        where = f"thresholds.{key}"
+        owner, _, metric = str(key).partition(".")
+        if owner not in solvers or not metric:
+            fail(
+                source,
+                where,
+                f"must be 'CONTROLLER.METRIC' with CONTROLLER one of this scenario's; "
+                f"{_hint(owner, solvers)}",
+            )
+        valid = metric_names(has_solver=solvers[owner])
+        if metric not in valid:
+            fail(source, where, f"names no metric of controller {owner!r}; {_hint(metric, valid)}")
+        if isinstance(limit, bool) or not isinstance(limit, int | float):
+            fail(source, where, f"must be a number (an upper bound), got {limit!r}")
+        checked[str(key)] = float(limit)
+    return checked
+
+
+def _hint(name: str, valid: Any) -> str:
+    options = sorted(valid)
+    close = difflib.get_close_matches(name, options, n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return f"{hint}valid: {', '.join(options)}"
