@@ -1,0 +1,133 @@
+"""Invariants over every registered controller x trajectory x plant kind (dm_control style).
+
+The grid is read from the registries (``CONTROLLERS``, ``TRAJECTORIES``, ``PlantKind``), so a new
+controller, trajectory or plant kind is covered without writing a test. Each cell flies a short
+run twice and checks: every logged number is finite; the two runs are bit-identical (solve
+times aside); the controller's documented bounds hold (rotor speeds in [0, rotor limit], a
+wrench controller's command inside its ``u_min``/``u_max``); the metrics recompute from the log
+by the definitions of docs/metrics.md; the metric keys are exactly the threshold catalogue
+(``quadsim.scenario.thresholds``). Each plant effect is flown once the same way.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from quadsim.analysis.results import flat_metrics, run_entry
+from quadsim.log import Log
+from quadsim.scenario.loading import PlantKind, load_scenario
+from quadsim.scenario.plugins import CONTROLLERS
+from quadsim.scenario.thresholds import metric_names
+from quadsim.scenario.trajectories import TRAJECTORIES
+from quadsim.sim.runner import run_scenario
+
+DURATION_S = 1.5
+
+# Keys a plug-in cannot do without; a new kind with required keys adds its entry here.
+REQUIRED_KEYS = {"pd": {"gains": "table1_helical"}}
+
+EFFECTS = {
+    "mismatch": {"mass_scale": 1.1, "inertia_scale": 0.9, "drag_scale": 2.0},
+    "motor_lag": {"motor_time_constant_s": 0.02},
+    "wind": {"wind": {"mean_w": [1.0, 0.0, 0.0], "gust_std_m_s": [0.5, 0.5, 0.2]}, "seed": 3},
+    "noise": {"noise": {"pos_m": 0.01, "vel_m_s": 0.02, "euler_rad": 0.005}, "seed": 4},
+}
+
+# Columns whose values depend on the machine's load, not on the physics.
+TIMING_FIELDS = ("solve_ms",)
+
+CELLS = list(itertools.product(sorted(CONTROLLERS), sorted(TRAJECTORIES), list(PlantKind)))
+
+
+def _scenario(tmp_path: Path, controller: str, trajectory: str, plant: dict) -> Path:
+    doc = {
+        "name": f"invariant_{controller}_{trajectory}",
+        "duration_s": DURATION_S,
+        "reference": {"kind": trajectory},
+        "plant": plant,
+        "controllers": [{"name": "c", "kind": controller, **REQUIRED_KEYS.get(controller, {})}],
+    }
+    path = tmp_path / "invariant.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def _fly_twice(path: Path):
+    scenario = load_scenario(path)
+    (a,) = run_scenario(scenario)
+    (b,) = run_scenario(scenario)
+    return scenario, a, b
+
+
+def _arrays(log: Log) -> dict[str, np.ndarray]:
+    return {
+        name: np.asarray(getattr(log, name))
+        for name in log.__dataclass_fields__
+        if isinstance(getattr(log, name), np.ndarray) and name not in TIMING_FIELDS
+    }
+
+
+def _assert_invariants(scenario, a, b) -> None:
+    log = a.log
+    assert a.status == "ok", f"diverged: {log.divergence_reason}"
+    for name, values in _arrays(log).items():
+        if values.dtype.kind == "f" and name != "solver_cost":
+            assert np.all(np.isfinite(values)), f"{name} has non-finite entries"
+    # Deterministic: same scenario and seed, bit-identical arrays.
+    for name, values in _arrays(log).items():
+        other = _arrays(b.log)[name]
+        assert np.array_equal(values, other, equal_nan=True), f"{name} differs between runs"
+    _assert_bounds(scenario, a)
+    _assert_metrics_recompute(scenario, a)
+
+
+def _assert_bounds(scenario, result) -> None:
+    log, limit = result.log, scenario.vehicle.rotor_speed_max_rad_s
+    for name in ("rotor_speeds_rad_s", "rotor_speeds_actual_rad_s"):
+        speeds = getattr(log, name)
+        assert speeds.min() >= 0.0 and speeds.max() <= limit * (1 + 1e-12), name
+    config = result.spec.config
+    if log.command_kind == "wrench" and hasattr(config, "u_min"):
+        assert np.all(log.command >= np.array(config.u_min) - 1e-9)
+        assert np.all(log.command <= np.array(config.u_max) + 1e-9)
+
+
+def _assert_metrics_recompute(scenario, result) -> None:
+    log, m = result.log, result.metrics
+    e = log.ref[:, 0:3] - log.x[:, 0:3]
+    norm = np.sqrt((e**2).sum(axis=1))
+    t = log.t_s
+    # Trapezoids written out, independent of the metrics module's helpers.
+    dt = np.diff(t)
+    assert m.ise == pytest.approx(float(np.sum(dt * (norm[1:] ** 2 + norm[:-1] ** 2) / 2)))
+    tn = t * norm
+    assert m.itae == pytest.approx(float(np.sum(dt * (tn[1:] + tn[:-1]) / 2)))
+    assert m.rmse_m == pytest.approx(float(np.sqrt(np.mean(norm**2))))
+    assert m.max_error_m == pytest.approx(float(norm.max()))
+    assert m.final_error_m == pytest.approx(float(norm[-1]))
+    assert m.duration_s == pytest.approx(DURATION_S)
+    flat = {k for k in flat_metrics(run_entry(result)) if not k.startswith("config.")}
+    has_solver = bool(getattr(CONTROLLERS[result.spec.kind], "has_solver", False))
+    assert flat == set(metric_names(has_solver=has_solver)) - {"diverged_at_s"}
+
+
+@pytest.mark.parametrize(
+    ("controller", "trajectory", "plant"), CELLS, ids=["-".join(map(str, c)) for c in CELLS]
+)
+def test_every_controller_trajectory_plant_holds_the_invariants(
+    controller, trajectory, plant, tmp_path
+):
+    path = _scenario(tmp_path, controller, trajectory, {"kind": plant.value})
+    _assert_invariants(*_fly_twice(path))
+
+
+@pytest.mark.parametrize("plant", list(PlantKind), ids=lambda p: p.value)
+@pytest.mark.parametrize("effect", sorted(EFFECTS))
+def test_every_plant_effect_holds_the_invariants(effect, plant, tmp_path):
+    path = _scenario(tmp_path, "pd", "helix", {"kind": plant.value, **EFFECTS[effect]})
+    _assert_invariants(*_fly_twice(path))
