@@ -15,6 +15,10 @@ class ModelError(QuadsimError):
     """A model file cannot be read or compiled, or does not describe a quadrotor (exit 2)."""
 
 
+class OutputError(QuadsimError):
+    """An output file or folder cannot be written (checked before flying; CLI exit 2)."""
+
+
 class SolverError(QuadsimError, RuntimeError):
     """An optimiser failed and no fallback was allowed."""
 

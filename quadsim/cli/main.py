@@ -1,7 +1,8 @@
 """The ``quadsim`` command line: one sub-command per module in ``quadsim.cli``.
 
 Exit codes: 0 success, 1 a check failed (threshold missed, run diverged, model mismatch), 2 bad
-input (usage, scenario, gain or model file), 3 internal error (a bug of ours), 130 interrupted.
+input (usage, scenario, gain or model file, unwritable output), 3 internal error (a bug of
+ours), 130 interrupted.
 Errors are printed as one line, never as a traceback; an internal error writes its traceback to
 a file named in that line (``--debug`` or ``QUADSIM_DEBUG=1`` prints it instead).
 """
@@ -18,7 +19,7 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from quadsim.errors import ModelError, QuadsimError, ScenarioError
+from quadsim.errors import ModelError, OutputError, QuadsimError, ScenarioError
 
 # Each module defines ``register(subparsers)``, which adds its parser and sets ``func``.
 COMMAND_MODULES = (
@@ -89,7 +90,7 @@ def _dispatch(argv: list[str]) -> int:
         return int(exc.code or 0)
     try:
         return int(args.func(args))
-    except (ScenarioError, ModelError) as exc:
+    except (ScenarioError, ModelError, OutputError) as exc:
         print(f"quadsim: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except QuadsimError as exc:

@@ -8,7 +8,9 @@ from pathlib import Path
 
 from quadsim.analysis.report import render
 from quadsim.analysis.results import results_document, write_csv, write_json
+from quadsim.cli.outputs import require_writable
 from quadsim.cli.progress import terminal_progress
+from quadsim.errors import QuadsimError
 from quadsim.scenario.loading import load_scenario
 from quadsim.sim.runner import run_scenario
 from quadsim.studies.paper.published import check_labels, published_columns
@@ -56,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plant:
         overrides.append(f"plant.kind={args.plant}")
     scenario = load_scenario(args.scenario, overrides)
+    _check_outputs(args)
     check_labels(
         scenario.source, scenario.paper, {c.name: c.paper_column for c in scenario.controllers}
     )
@@ -74,18 +77,42 @@ def run(args: argparse.Namespace) -> int:
         write_json(doc, args.out / "results.json")
         for result in results:
             write_csv(result, args.out / f"{result.spec.name}.csv")
+    recorded = True
     if args.record or args.spawn:
-        _record(args, scenario, results, report)
+        recorded = _record(args, scenario, results, report)
     for line in failures:
         print(f"THRESHOLD FAILED: {line}", file=sys.stderr)
     diverged = [r.spec.name for r in results if r.status != "ok"]
     for name in diverged:
         print(f"DIVERGED: {name}", file=sys.stderr)
-    return 1 if failures or diverged else 0
+    return 1 if failures or diverged or not recorded else 0
 
 
-def _record(args: argparse.Namespace, scenario, results, report: str) -> None:  # noqa: ANN001
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every output location is writable before the first flight."""
+    for option, folder in (
+        ("--out", args.out),
+        ("--json", args.json and args.json.parent),
+        ("--record", args.record and args.record.parent),
+    ):
+        if folder is not None:
+            require_writable(folder, option=option)
+
+
+def _record(args: argparse.Namespace, scenario, results, report: str) -> bool:  # noqa: ANN001
+    """Write the recording; a failure is reported in one line and the results stay written."""
     from quadsim.recording.session import record_results
 
-    info = record_results(args.record, scenario, results, report, spawn=args.spawn)
+    try:
+        info = record_results(args.record, scenario, results, report, spawn=args.spawn)
+    except (OSError, QuadsimError, RuntimeError) as exc:
+        kept = ", ".join(str(p) for p in (args.json, args.out) if p) or "stdout (the tables)"
+        reason = " ".join(str(exc).split())
+        print(
+            f"quadsim: error: recording {args.record or '(viewer)'} not written ({reason}); "
+            f"the results are kept in {kept}",
+            file=sys.stderr,
+        )
+        return False
     print(info)
+    return True

@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+from quadsim.cli.outputs import require_writable
 from quadsim.errors import ScenarioError
 from quadsim.paths import resolve_shipped
 from quadsim.sweep.executors import RunsTable, default_workers, run_dask, run_local, warm_up
@@ -51,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
         raise ScenarioError("--address needs --executor dask")
     units = expand(sweep)
     out = args.out or Path(f"sweep-{sweep.name}")
+    require_writable(out, option="--out")
     lead = ["run_id", *(f"set.{a}" for a in sweep.axes), "seed", "controller", "status", "message"]
     table = RunsTable(out / "runs.csv", lead, resume=args.resume)
     stale = {r["run_id"] for r in table.rows} - {u.run_id for u in units}

@@ -10,6 +10,7 @@ the engines; this module only adapts their futures to one callback.
 from __future__ import annotations
 
 import csv
+import io
 import multiprocessing
 import os
 import threading
@@ -225,11 +226,17 @@ class RunsTable:
         self._handle.close()
 
     def _read(self) -> None:
-        with self.path.open(newline="") as handle:
+        text = self.path.read_text()
+        if not text.endswith("\n"):
+            # A kill mid-write leaves the last line without its newline: that row did not finish
+            # (even if its last cell looks complete, it may be a cut-off number).
+            text = text[: text.rfind("\n") + 1]
+        with io.StringIO(text, newline="") as handle:
             reader = csv.DictReader(handle)
             header = list(reader.fieldnames or [])
             # A row cut short by a kill mid-write has empty trailing cells: it did not finish.
-            self.rows = [_parse(r) for r in reader if r.get(header[-1]) not in (None, "")]
+            last = header[-1] if header else "wall_s"
+            self.rows = [_parse(r) for r in reader if r.get(last) not in (None, "")]
         self._header = list(dict.fromkeys([*self._header[:-1], *header[:-1], "wall_s"]))
 
     def _rewrite(self) -> None:

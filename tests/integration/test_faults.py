@@ -1,0 +1,142 @@
+"""Faults: a sweep killed with SIGKILL and resumed, unwritable or full output folders, a recording
+that cannot be written. Nothing finished may be lost, nothing may be counted twice."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import quadsim.cli.outputs as outputs
+from quadsim.cli.main import main
+from quadsim.paths import data_dir
+
+ROOT = Path(__file__).resolve().parents[2]
+
+PROBE = """\
+name: probe
+duration_s: 1.0
+reference: {kind: helix}
+plant: {kind: mujoco, wind: {gust_std_m_s: [0.3, 0.3, 0.0]}}
+controllers:
+  - {name: pd, kind: pd, gains: GAINS}
+  - {name: trim, kind: open_loop}
+"""
+
+SWEEP = """\
+scenario: probe.yaml
+grid:
+  plant.mass_scale: [0.85, 0.9, 0.95, 1.0, 1.05, 1.1]
+seeds: 3
+"""
+RUNS = 6 * 3 * 2  # points x seeds x controllers
+
+
+@pytest.fixture
+def sweep_file(tmp_path):
+    gains = data_dir("scenarios") / "gains" / "pd_table1_helical.yaml"
+    (tmp_path / "probe.yaml").write_text(PROBE.replace("GAINS", str(gains)))
+    path = tmp_path / "sweep.yaml"
+    path.write_text(SWEEP)
+    return path
+
+
+def _rows(out: Path) -> list[dict]:
+    with (out / "runs.csv").open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def _finished(out: Path) -> list[dict]:
+    """Rows on disk that end with a newline and a wall time: the ones that really finished."""
+    path = out / "runs.csv"
+    if not path.exists():
+        return []
+    text = path.read_text()
+    text = text[: text.rfind("\n") + 1]
+    rows = list(csv.DictReader(text.splitlines()))
+    return [r for r in rows if r.get("wall_s")]
+
+
+def test_sweep_killed_with_sigkill_and_resumed_loses_and_duplicates_nothing(sweep_file, tmp_path):
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "OPENBLAS_NUM_THREADS": "1"}
+    argv = [sys.executable, "-m", "quadsim.cli.main", "sweep", str(sweep_file), "--quiet"]
+    argv += ["--out", str(out), "--workers", "1"]
+    # Its own session: the kill takes the pool's worker processes down with it, as a crash would.
+    proc = subprocess.Popen(
+        argv, env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
+    try:
+        deadline = time.monotonic() + 240
+        while len(_finished(out)) < 4 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert proc.poll() is None, f"the sweep ended before the kill: {proc.stderr.read()!r}"
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    before = _finished(out)
+    assert 4 <= len(before) < RUNS  # killed mid-way, with finished rows on disk
+    assert main(["sweep", str(sweep_file), "--quiet", "--out", str(out), "--resume"]) == 0
+    after = _rows(out)
+    keys = [(r["run_id"], r["controller"]) for r in after]
+    assert len(keys) == RUNS and len(set(keys)) == RUNS  # nothing lost, nothing twice
+    by_key = {(r["run_id"], r["controller"]): r for r in after}
+    for row in before:  # every row finished before the kill is kept, value for value
+        assert by_key[(row["run_id"], row["controller"])] == row
+
+
+def test_sweep_output_folder_that_cannot_be_written_is_refused_before_any_flight(
+    sweep_file, tmp_path, capsys, monkeypatch
+):
+    flights: list[int] = []
+    monkeypatch.setattr("quadsim.cli.sweep.warm_up", lambda *a, **k: flights.append(1))
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    assert main(["sweep", str(sweep_file), "--quiet", "--out", str(blocker / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("quadsim: error: --out ") and "cannot write there" in err
+    assert len(err.splitlines()) == 1 and not flights
+
+
+def test_full_disk_is_refused_before_any_flight(tmp_path, capsys, monkeypatch):
+    # A full disk cannot be made in a test without privileges; the check reads the free space.
+    real = outputs.shutil.disk_usage
+    monkeypatch.setattr(outputs.shutil, "disk_usage", lambda p: real(p)._replace(free=1_000_000))
+    monkeypatch.setattr("quadsim.cli.scenario.run_scenario", lambda *a, **k: pytest.fail("flew"))
+    code = main(["scenario", "hover", "--quiet", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "only 1.0 MB free" in err and len(err.splitlines()) == 1
+
+
+def test_unwritable_record_path_is_refused_before_any_flight(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr("quadsim.cli.scenario.run_scenario", lambda *a, **k: pytest.fail("flew"))
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    code = main(["scenario", "hover", "--quiet", "--record", str(blocker / "x.rrd")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.startswith("quadsim: error: --record ")
+
+
+def test_recording_that_fails_keeps_the_results(tmp_path, capsys, monkeypatch):
+    def disk_full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("quadsim.recording.session.record_results", disk_full)
+    out = tmp_path / "out"
+    argv = ["scenario", "hover", "--quiet", "--set", "duration_s=0.5", "--plant", "analytic"]
+    code = main([*argv, "--out", str(out), "--record", str(tmp_path / "r.rrd")])
+    err = capsys.readouterr().err.strip()
+    assert code == 1
+    assert "recording" in err and "No space left on device" in err and str(out) in err
+    doc = json.loads((out / "results.json").read_text())
+    assert set(doc["controllers"]) and all(c["status"] == "ok" for c in doc["controllers"].values())
+    assert (out / f"{next(iter(doc['controllers']))}.csv").stat().st_size > 1000
