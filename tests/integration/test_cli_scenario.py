@@ -24,6 +24,10 @@ controllers:
 """
 
 
+# Thresholds of a shipped scenario missed when it flies 0.3 s instead of its full duration.
+SHORT_RUN_MISSES = {"helical": ["nmpc.rmse_m"], "lissajous": ["nmpc.rmse_m"]}
+
+
 @pytest.fixture
 def probe(tmp_path):
     gains = data_dir("scenarios") / "gains" / "pd_table1_helical.yaml"
@@ -47,7 +51,11 @@ def test_every_shipped_scenario_loads_and_runs_briefly(path, tmp_path):
         ]
     )
     doc = json.loads((tmp_path / "r.json").read_text())
-    assert code in (0, 1)  # 1 only if a threshold meant for 80 s is missed in 0.3 s
+    # RMSE averages over the run, so the first 0.3 s (the initial step toward the reference) is
+    # above the 80 s limit on the two paper scenarios; every other threshold holds (measured).
+    missed = sorted(line.split(" ", 1)[0] for line in doc["thresholds"]["failures"])
+    assert missed == SHORT_RUN_MISSES.get(path.stem, [])
+    assert code == (1 if missed else 0)
     assert all(c["status"] == "ok" for c in doc["controllers"].values())
 
 

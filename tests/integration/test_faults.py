@@ -67,7 +67,8 @@ def _finished(out: Path) -> list[dict]:
 def test_sweep_killed_with_sigkill_and_resumed_loses_and_duplicates_nothing(sweep_file, tmp_path):
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OPENBLAS_NUM_THREADS": "1"}
-    argv = [sys.executable, "-m", "quadsim.cli.main", "sweep", str(sweep_file), "--quiet"]
+    entry = "import sys; from quadsim.cli.main import main; sys.exit(main())"
+    argv = [sys.executable, "-c", entry, "sweep", str(sweep_file), "--quiet"]
     argv += ["--out", str(out), "--workers", "1"]
     # Its own session: the kill takes the pool's worker processes down with it, as a crash would.
     proc = subprocess.Popen(

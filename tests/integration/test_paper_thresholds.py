@@ -3,8 +3,8 @@
 Each limit sits in the scenario file with the measured value beside it (docs: the scenario's
 ``thresholds:`` comments). Beyond the file's thresholds this checks the paper's comparison as far
 as it holds on our bench: the NMPC beats the Table I PD on ISE and ITAE on both trajectories.
-Against our own re-tuned PD it does not always (measured: Lissajous ISE 5.99e-4 NMPC vs 1.35e-4
-PD tuned; helical ITAE 48.5 vs 46.2), and the last test states that measured truth.
+Against our own re-tuned PD there is no ranking to keep: each is held to its own measured value
+(the last test), so an improvement of either passes and a regression of either fails.
 """
 
 import numpy as np
@@ -65,11 +65,32 @@ def test_nmpc_solver_never_fails_and_stays_real_time(flown):
     assert metrics.solve_ms["median"] < 10.0
 
 
-def test_retuned_pd_measured_truth_against_nmpc(flown):
+# Measured on MuJoCo, this repository as shipped (2026-12-13; see the scenario files' comments).
+# Each controller is held to its own value, never to the other's: an NMPC that improves, or a
+# re-tuned PD that does, keeps passing; either one regressing fails.
+MEASURED = {
+    "helical": {
+        "nmpc": {"ise": 5.8227, "itae": 48.464},
+        "pd_tuned": {"ise": 5.9898, "itae": 46.211},
+    },
+    "lissajous": {
+        "nmpc": {"ise": 5.987e-4, "itae": 0.8316},
+        "pd_tuned": {"ise": 1.3473e-4, "itae": 1.1508},
+    },
+}
+MARGIN = 1.05  # the regression margin of the scenario files' thresholds
+
+
+@pytest.mark.parametrize("controller", ["nmpc", "pd_tuned"])
+def test_nmpc_and_retuned_pd_each_stay_within_their_measured_values(flown, controller):
     scenario, runs, _ = flown
-    nmpc, tuned = runs["nmpc"].metrics, runs["pd_tuned"].metrics
-    if scenario.name == "helical":
-        assert nmpc.ise < tuned.ise  # measured 5.823 vs 5.990
-        assert nmpc.itae > tuned.itae  # measured 48.46 vs 46.21: the re-tuned PD wins on ITAE
-    else:
-        assert nmpc.ise > tuned.ise  # measured 5.99e-4 vs 1.35e-4: the re-tuned PD wins
+    metrics = runs[controller].metrics
+    for name, measured in MEASURED[scenario.name][controller].items():
+        value = getattr(metrics, name)
+        assert 0.0 < value <= measured * MARGIN, (
+            f"{scenario.name} {controller}.{name} = {value:.5g}"
+        )
+        # The file's own threshold guards the same number, so a CI run checks it either way.
+        assert scenario.thresholds[f"{controller}.{name}"] == pytest.approx(
+            measured * MARGIN, rel=0.01
+        )
