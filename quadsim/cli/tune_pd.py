@@ -12,10 +12,10 @@ import dataclasses
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from controllers.pd.law import PDOptions, load_gains, save_gains
+from controllers.pd.law import PDOptions, save_gains
 from controllers.pd.rollout import ClipHandling, TuningConfig
 from quadsim.errors import ScenarioError
-from quadsim.scenario.gains import TABLE1_GAINS, shipped_gains
+from quadsim.scenario.gains import TABLE1_GAINS, read_gain_file, shipped_gains
 from quadsim.scenario.trajectories import TRAJECTORIES
 
 if TYPE_CHECKING:
@@ -54,8 +54,8 @@ def run(args: argparse.Namespace) -> int:
     if args.max_iter < 1:
         raise ScenarioError(f"--max-iter must be >= 1, got {args.max_iter}")
     start_path = _start_path(name, args.start)
+    start = read_gain_file(start_path, context="--start")
     try:
-        start = load_gains(start_path)
         options = PDOptions(max_tilt_rad=args.max_tilt_rad)
     except ValueError as exc:
         raise ScenarioError(str(exc)) from exc

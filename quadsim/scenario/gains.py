@@ -50,22 +50,22 @@ def resolve_gains(value: str, base_dir: Path) -> Path:
     return path if path.is_absolute() else base_dir / path
 
 
-def read_gain_file(path: Path, *, source: str, where: str) -> PDGains:
+def read_gain_file(path: Path, *, context: str = "") -> PDGains:
     """Read a gain file with the bench's input checks (decoding, duplicates, non-finite, ...).
 
     Args:
         path: The gain file.
-        source: The scenario that names it, for messages.
-        where: Key path of the ``gains:`` entry in that scenario (``controllers[1].gains``).
+        context: What names it, for messages (``helical.yaml: controllers[1].gains``,
+            ``--start``).
 
     Raises:
-        ScenarioError: One line naming the scenario key, the gain file, its key path and value.
+        ScenarioError: One line naming the context, the gain file, its key path and value.
     """
-    shown = str(path)
+    shown = f"{context}: {path}" if context else str(path)
     if not path.is_file():
-        fail(source, where, f"{shown!r} is not a file (a gain file, see docs/pd.md)")
-    document = read_yaml(path, what="gain", source=f"{source}: {where}: {shown}")
+        fail(shown, "", "cannot read gain file (no such file; gain files: docs/pd.md)")
+    document = read_yaml(path, what="gain", source=shown)
     try:
         return gains_from_document(document)
     except ValueError as exc:
-        fail(source, f"{where}: {shown}:", str(exc))
+        fail(shown, "", str(exc))

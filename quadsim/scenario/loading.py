@@ -155,6 +155,10 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
     _check_model(plant, base_dir, source)
     thresholds = flatten_thresholds(raw.get("thresholds"), source=source)
     controllers = _controllers(raw["controllers"], source=source, base_dir=base_dir)
+    for i, spec in enumerate(controllers):
+        check = getattr(CONTROLLERS[spec.kind], "check_timing", None)
+        if check is not None:
+            check(spec.config, control_period_s=period, source=source, where=f"controllers[{i}]")
     solvers = {c.name: bool(getattr(CONTROLLERS[c.kind], "has_solver", False)) for c in controllers}
     return Scenario(
         name=name,

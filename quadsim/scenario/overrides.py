@@ -14,6 +14,8 @@ def apply_override(raw: dict, item: str, *, source: str) -> None:
     key, sep, text = item.partition("=")
     if not sep or not key:
         raise ScenarioError(f"--set {item!r}: expected KEY.PATH=VALUE, e.g. plant.mass_scale=1.2")
+    if not key.isprintable() or any(c.isspace() for c in key):
+        raise ScenarioError(f"--set {item!r}: a key path is dot-separated names, no spaces")
     parts = key.split(".")
     if not all(parts):
         raise ScenarioError(f"--set {item!r}: empty part in key path {key!r}")

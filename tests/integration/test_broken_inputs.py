@@ -154,6 +154,7 @@ SCENARIO_CASES: list[Case] = [
     ("type-description-list", {"s.yaml": _edit("description", [1, 2])}, [], "description"),
     ("range-negative-seed", {"s.yaml": _edit("plant.seed", -1)}, [], "plant.seed"),
     ("range-period", {"s.yaml": _edit("control_period_s", 0.0015)}, [], "control_period_s"),
+    ("range-nmpc-ts", {"s.yaml": _edit("control_period_s", 0.02)}, [], "controllers[1].config.ts_s must equal control_period_s"),
     ("range-horizon-zero", {"s.yaml": _edit("controllers.1.config", {"horizon": 0})}, [], "controllers[1].config: NMPCConfig needs 1 <= control_horizon <= horizon"),
 ]  # fmt: skip
 
@@ -329,3 +330,17 @@ def test_debug_shows_the_traceback(how, monkeypatch):
         monkeypatch.setenv("QUADSIM_DEBUG", "1")
     with pytest.raises(ZeroDivisionError, match="a bug of ours"):
         main(argv)
+
+
+@pytest.mark.parametrize(
+    ("content", "fragment"),
+    [(GAINS_TEXT + "gains: {}\n", "gains is given twice"), (b"\xff\xfe", "not UTF-8")],
+    ids=["duplicate", "binary"],
+)
+def test_tune_pd_start_file_is_read_under_the_same_rules(content, fragment, tmp_path, capsys):
+    start = tmp_path / "start.yaml"
+    start.write_bytes(content if isinstance(content, bytes) else content.encode())
+    assert main(["tune-pd", "helix", "--start", str(start), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(f"quadsim: error: --start: {start}")
+    assert fragment in err

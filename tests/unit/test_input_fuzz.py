@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from quadsim.cli.main import main
@@ -37,7 +37,7 @@ from quadsim.scenario.loading import Scenario, load_scenario
 from quadsim.sim.runner import make_plant
 from quadsim.sweep.spec import expand, load_sweep
 
-MAX_EXAMPLES = 250
+MAX_EXAMPLES = 400
 HANG_S = 20
 
 FUZZ = settings(
@@ -232,9 +232,11 @@ def _check(
         try:
             accepted = load()
         except (ScenarioError, ModelError) as exc:
+            event(f"{kind}: refused")
             _assert_clean_refusal(exc, path.name)
             _cli_refuses(argv, path.name, capsys)
             return
+        event(f"{kind}: accepted")
         assert kind not in ("duplicate", "nonfinite"), f"{kind}: accepted {path.read_bytes()!r}"
         accepted()
 
@@ -291,3 +293,26 @@ def test_fuzzed_sweep_file_is_accepted_or_refused_in_one_line(data, source, work
     out = workdir / "sweep-out"
     shutil.rmtree(out, ignore_errors=True)
     _check(kind, load, path, ["sweep", str(path), "--quiet", "--out", str(out)], capsys)
+
+
+SET_PATHS = sorted(
+    {".".join(str(k) for k in p) for p in _paths(yaml.safe_load(SCENARIOS[0].read_text()))}
+)
+
+
+@FUZZ
+@given(
+    key=st.sampled_from(SET_PATHS) | st.text(min_size=1, max_size=20),
+    value=st.text(max_size=40)
+    | st.sampled_from([".nan", "-.inf", "1e999", "[" * 80, "{a: 1, a: 2}"]),
+)
+def test_fuzzed_set_value_is_accepted_or_refused_in_one_line(key, value):
+    item = f"{key}={value}"
+    with _alarm(HANG_S):
+        try:
+            scenario = load_scenario(SCENARIOS[0], [item])
+        except ScenarioError as exc:
+            text = str(exc)
+            assert "\n" not in text.strip() and ("--set" in text or SCENARIOS[0].name in text)
+            return
+    assert all(math.isfinite(v) for v in _numbers_in(scenario))

@@ -14,7 +14,9 @@ class ControllerPlugin(Protocol):
     """How a scenario's ``controllers:`` entry becomes a controller (see the package docstring).
 
     ``has_solver`` says whether its runs report solver statistics (``solver.*`` metrics), so a
-    threshold on them can be checked at load time.
+    threshold on them can be checked at load time. A plug-in whose configuration depends on the
+    scenario's control period may also define ``check_timing(config, *, control_period_s,
+    source, where)``, called at load time (the NMPC's prediction step must equal it).
     """
 
     has_solver: bool

@@ -11,7 +11,7 @@ from controllers.nmpc.controller import NMPC
 from controllers.params import DragParams, QuadParams
 from quadsim.errors import ScenarioError
 from quadsim.scenario.plugins._registry import register
-from quadsim.scenario.schema import build
+from quadsim.scenario.schema import build, fail
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -31,6 +31,19 @@ class NMPCPlugin:
     def validate(body: dict, *, source: str, where: str, base_dir: Path) -> NMPCConfig:
         """Check the keys and every ``NMPCConfig`` value."""
         return build(NMPCEntry, body, source=source, where=where).config
+
+    @staticmethod
+    def check_timing(
+        config: NMPCConfig, *, control_period_s: float, source: str, where: str
+    ) -> None:
+        """At load time: the prediction step must be the control period (see ``make``)."""
+        if abs(config.ts_s - control_period_s) > 1e-12:
+            fail(
+                source,
+                f"{where}.config.ts_s",
+                f"must equal control_period_s ({control_period_s}): the warm start shifts the "
+                f"plan by one control period; got {config.ts_s}",
+            )
 
     @staticmethod
     def make(

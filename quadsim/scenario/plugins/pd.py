@@ -50,7 +50,7 @@ class PDPlugin:
             path = resolve_gains(entry.gains, base_dir)
         except KeyError as exc:
             fail(source, f"{where}.gains", exc.args[0])
-        gains = read_gain_file(path, source=source, where=f"{where}.gains")
+        gains = read_gain_file(path, context=f"{source}: {where}.gains")
         return PDConfig(gains, path, entry.options)
 
     @staticmethod
