@@ -12,6 +12,7 @@ import platform
 import sys
 from pathlib import Path
 
+from quadsim.cli.outputs import require_writable
 from quadsim.errors import ScenarioError
 from quadsim.studies.bench import PLANTS, bench
 
@@ -49,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
     bad = [m for m in modes if m not in MODES]
     if bad or not modes:
         raise ScenarioError(f"--modes: unknown {bad or modes}; expected a comma list of rti, ipopt")
+    if args.json is not None:
+        require_writable(args.json.parent, option="--json")
     if args.duration <= 0.0:
         raise ScenarioError(f"--duration must be > 0, got {args.duration}")
     trajectories = [t.strip() for t in args.trajectory.split(",") if t.strip()]

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from quadsim.analysis.report import render
 from quadsim.analysis.results import write_json
+from quadsim.cli.outputs import require_writable
 from quadsim.cli.progress import terminal_progress
-from quadsim.errors import ScenarioError
 from quadsim.studies.paper.published import published_columns
 from quadsim.studies.paper.report import render_report
 from quadsim.studies.paper.study import PLANTS, PaperStudy, run_paper_study, tune_pd_gains
@@ -47,10 +47,7 @@ def run(args: argparse.Namespace) -> int:
     """Fly, then write report.md, results.json, figures and recordings into ``--out``."""
     plants = PLANTS if args.plant == "both" else (args.plant,)
     out: Path = args.out
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ScenarioError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+    require_writable(out, option="--out")
     tuned: dict[str, Path] = {}
     summaries: dict[str, str] = {}
     if args.tune:
