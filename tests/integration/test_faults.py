@@ -141,3 +141,20 @@ def test_recording_that_fails_keeps_the_results(tmp_path, capsys, monkeypatch):
     doc = json.loads((out / "results.json").read_text())
     assert set(doc["controllers"]) and all(c["status"] == "ok" for c in doc["controllers"].values())
     assert (out / f"{next(iter(doc['controllers']))}.csv").stat().st_size > 1000
+
+
+def test_resume_drops_a_last_row_cut_inside_its_final_number(tmp_path):
+    from quadsim.sweep.executors import RunsTable
+
+    path = tmp_path / "runs.csv"
+    lead = ["run_id", "seed", "controller", "status", "message"]
+    table = RunsTable(path, lead, resume=False)
+    row = {"run_id": "a", "seed": 0, "controller": "pd", "status": "ok", "message": ""}
+    table.append([{**row, "ise": 1.5, "wall_s": 0.25}])
+    table.close()
+    with path.open("a") as handle:  # the kill hit while this row's wall_s was being written
+        handle.write("b,0,pd,ok,,2.5,0.1")
+    resumed = RunsTable(path, lead, resume=True)
+    assert resumed.done == {("a", "pd")}
+    resumed.close()
+    assert path.read_text().count("\n") == 2  # header and the finished row, rewritten cleanly

@@ -131,3 +131,18 @@ def test_every_controller_trajectory_plant_holds_the_invariants(
 def test_every_plant_effect_holds_the_invariants(effect, plant, tmp_path):
     path = _scenario(tmp_path, "pd", "helix", {"kind": plant.value, **EFFECTS[effect]})
     _assert_invariants(*_fly_twice(path))
+
+
+# Settings of the plant that are not effects to switch on (numerics and the nominal belief).
+NOT_EFFECTS = {"dt_s", "drag", "seed"}
+
+
+def test_every_plant_effect_field_is_flown_by_the_effect_invariants():
+    """A new ``PlantEffects`` field fails here until it has an entry in ``EFFECTS``."""
+    from dataclasses import fields
+
+    from quadsim.plants.base import PlantEffects
+
+    flown = {key for settings in EFFECTS.values() for key in settings}
+    missing = {f.name for f in fields(PlantEffects)} - NOT_EFFECTS - flown
+    assert not missing, f"add these plant effects to EFFECTS: {sorted(missing)}"
