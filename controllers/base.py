@@ -24,12 +24,17 @@ class State:
         vel_w: Velocity in the world frame, m/s, shape (3,).
         euler_rad: ZYX Euler angles (roll phi, pitch theta, yaw psi), rad, shape (3,).
         omega_b: Body angular rates (p, q, r), rad/s, shape (3,).
+        force_w: Estimated external force on the vehicle (wind, mass and drag errors seen as
+            one force), world frame, N, shape (3,); None when nothing estimates it. Set by an
+            estimator with a disturbance model; controllers that do not use it ignore it, and
+            it is not part of ``to_vector``.
     """
 
     pos_w: np.ndarray
     vel_w: np.ndarray
     euler_rad: np.ndarray
     omega_b: np.ndarray
+    force_w: np.ndarray | None = None
 
     def to_vector(self) -> np.ndarray:
         """Return ``[x y z vx vy vz phi theta psi p q r]``, shape (12,)."""

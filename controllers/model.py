@@ -55,6 +55,7 @@ def dynamics(
     params: QuadParams,
     drag: DragParams,
     wind_w: Sequence[float] | Any = (0.0, 0.0, 0.0),
+    force_w: Sequence[float] | Any | None = None,
 ) -> Any:
     """Continuous-time state derivative f(x, u).
 
@@ -64,6 +65,8 @@ def dynamics(
         params: Vehicle constants (mass, inertia, gravity).
         drag: Drag coefficients.
         wind_w: Air velocity in the world frame, m/s (plant-side effect; 0 for the controllers).
+        force_w: Extra constant force on the vehicle in the world frame, N (an estimator's
+            disturbance estimate); None leaves the arithmetic exactly as without it.
 
     Returns:
         x_dot with the type of ``x`` (numpy array or CasADi column).
@@ -83,6 +86,8 @@ def dynamics(
     drag_w = [sum(rot[i][j] * drag_b[j] for j in range(3)) for i in range(3)]
 
     acc = [(rot[i][2] * fz + drag_w[i]) / m for i in range(3)]
+    if force_w is not None:
+        acc = [a + force_w[i] / m for i, a in enumerate(acc)]
     acc[2] = acc[2] - params.gravity_m_s2
 
     sf, cf = ops.sin(phi), ops.cos(phi)

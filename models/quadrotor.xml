@@ -54,6 +54,8 @@
       <site name="rotor2" pos="-0.19111323 0.19111323 0"/>
       <site name="rotor3" pos="0.19111323 0.19111323 0"/>
       <site name="rotor4" pos="0.19111323 -0.19111323 0"/>
+      <!-- IMU at the centre of mass, axes = body axes (quadsim.plants.sensors reads it). -->
+      <site name="imu" pos="0 0 0"/>
     </body>
   </worldbody>
 
@@ -63,4 +65,14 @@
     <motor name="rotor3" site="rotor3" gear="0 0 1 0 0 0.09555662" ctrlrange="0 5.2325"/>
     <motor name="rotor4" site="rotor4" gear="0 0 1 0 0 -0.09555662" ctrlrange="0 5.2325"/>
   </actuator>
+
+  <!-- Ideal readings; quadsim.plants.sensors adds rate, noise, bias and latency (MuJoCo stores a
+       sensor's noise attribute but does not apply it). framepos/framequat stand for an external
+       motion-capture tracker. Enabled by plant.sensors in a scenario (docs/estimation.md). -->
+  <sensor>
+    <gyro name="imu_gyro" site="imu"/>
+    <accelerometer name="imu_accel" site="imu"/>
+    <framepos name="tracker_pos" objtype="site" objname="imu"/>
+    <framequat name="tracker_quat" objtype="site" objname="imu"/>
+  </sensor>
 </mujoco>

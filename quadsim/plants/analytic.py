@@ -11,10 +11,12 @@ import casadi as ca
 import numpy as np
 
 from controllers.base import Command, State
-from controllers.model import casadi_rk4_function
+from controllers.estimation.measurements import SensorKind, SensorSample, euler_zyx_to_quat
+from controllers.model import casadi_rk4_function, dynamics, rotation_body_to_world
 from quadsim.plants.allocation import Actuation, allocate
 from quadsim.plants.base import PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
+from quadsim.plants.sensors import SensorSuite
 
 
 class AnalyticPlant:
@@ -33,6 +35,7 @@ class AnalyticPlant:
         self._gusts = Gusts(options.wind, options.dt_s, options.seed)
         self._lag = MotorLag(options.motor_time_constant_s, options.dt_s)
         self._noise = SensorNoise(options.noise, options.seed)
+        self._sensors = SensorSuite(options.sensors, options.dt_s, options.seed)
         self._x = np.zeros(12)
         self._cmd_speeds = np.zeros(4)
         # Without lag or gusts the input is constant over an advance: one CasADi call runs all
@@ -51,6 +54,9 @@ class AnalyticPlant:
         self._cmd_speeds = hover
         self._gusts.reset()
         self._noise.reset()
+        self._sensors.reset()
+        if self._sensors.due():
+            self._sensors.sample(self._ideal_readings())
         return State.from_vector(self._x)
 
     def apply(self, cmd: Command) -> Actuation:
@@ -61,6 +67,33 @@ class AnalyticPlant:
 
     def advance(self, n_steps: int) -> State:
         """Integrate ``n_steps`` RK4 steps; rotors, wind and lag update once per step."""
+        for chunk, sample in self._sensors.schedule(n_steps):
+            self._integrate(chunk)
+            if sample:
+                self._sensors.sample(self._ideal_readings())
+        return State.from_vector(self._x)
+
+    def read_sensors(self) -> list[SensorSample]:
+        """Sensor samples delivered since the last call (empty with ``plant.sensors`` off)."""
+        return self._sensors.read()
+
+    def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
+        """What ideal sensors at the centre of mass read now (the MuJoCo sensors' definitions)."""
+        x = self._x
+        wrench = self._true.mixer @ (self._true.kf * self._lag.speeds**2)
+        x_dot = dynamics(
+            x, wrench, params=self._true, drag=self.options.true_drag, wind_w=self._gusts.current_w
+        )
+        rot = np.array(rotation_body_to_world(x[6], x[7], x[8]))
+        gravity_w = np.array([0.0, 0.0, self._true.gravity_m_s2])
+        return {
+            SensorKind.GYRO: x[9:12].copy(),
+            SensorKind.ACCEL: rot.T @ (x_dot[3:6] + gravity_w),
+            SensorKind.TRACKER_POS: x[0:3].copy(),
+            SensorKind.TRACKER_QUAT: euler_zyx_to_quat(x[6:9]),
+        }
+
+    def _integrate(self, n_steps: int) -> None:
         if self._held_input and n_steps > 1:
             self._x = self._advance_held(n_steps)
         else:
@@ -74,7 +107,6 @@ class AnalyticPlant:
                 x = np.asarray(self._step(x, wrench, wind)).ravel()
             self._x = x
         self.time_s += n_steps * self.dt_s
-        return State.from_vector(self._x)
 
     def _advance_held(self, n_steps: int) -> np.ndarray:
         # Lag and gusts are advanced once: with both off they return the same values every step.

@@ -14,6 +14,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from controllers.base import Command, State
+from controllers.estimation.measurements import SensorSample
 from controllers.params import DragParams, QuadParams
 from quadsim.plants.allocation import Actuation
 
@@ -67,6 +68,87 @@ class NoiseSpec:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class SensorChannel:
+    """Error model of one sensor (``docs/estimation.md``, "Sensor models").
+
+    Attributes:
+        rate_hz: Sampling rate; the period is rounded to whole physics steps.
+        noise_std: White noise per sample and axis, in the sensor's unit (rad/s, m/s^2, m, rad).
+        bias_walk_std: Bias random walk per axis, unit/sqrt(s); the bias starts at 0.
+        latency_samples: Whole sample periods between sampling and delivery.
+    """
+
+    rate_hz: float = 100.0
+    noise_std: float = 0.0
+    bias_walk_std: float = 0.0
+    latency_samples: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.rate_hz > 0.0:
+            raise ValueError(f"rate_hz must be > 0, got {self.rate_hz}")
+        if min(self.noise_std, self.bias_walk_std) < 0.0 or self.latency_samples < 0:
+            raise ValueError("noise_std, bias_walk_std and latency_samples must be >= 0")
+
+
+# Defaults: Bosch BMI088 white noise (gyro 0.014 deg/s/sqrt(Hz), accel 175 ug/sqrt(Hz)) sampled
+# at 500 Hz (std = density * sqrt(rate)); bias random walk of the EuRoC / Kalibr ADIS16448
+# calibration; a Vicon/OptiTrack-class tracker at 200 Hz, 1 mm / 0.1 deg, one sample (5 ms) late.
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GyroSpec(SensorChannel):
+    """Rate gyro (MuJoCo ``gyro`` at the IMU site), rad/s."""
+
+    rate_hz: float = 500.0
+    noise_std: float = 5.46e-3
+    bias_walk_std: float = 1.94e-5
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class AccelSpec(SensorChannel):
+    """Accelerometer (MuJoCo ``accelerometer`` at the IMU site), m/s^2 of specific force."""
+
+    rate_hz: float = 500.0
+    noise_std: float = 3.84e-2
+    bias_walk_std: float = 3.0e-3
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TrackerPosSpec(SensorChannel):
+    """Motion-capture position (MuJoCo ``framepos``), m."""
+
+    rate_hz: float = 200.0
+    noise_std: float = 1.0e-3
+    latency_samples: int = 1
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TrackerAttSpec(SensorChannel):
+    """Motion-capture attitude (MuJoCo ``framequat``); noise is a small body-axis rotation, rad."""
+
+    rate_hz: float = 200.0
+    noise_std: float = 1.75e-3
+    latency_samples: int = 1
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SensorsSpec:
+    """The ``plant.sensors`` section: IMU and tracker, off unless ``enabled``.
+
+    Attributes:
+        enabled: Produce sensor samples (needed by ``estimator.kind: ekf``).
+        gyro: Rate gyro errors.
+        accel: Accelerometer errors.
+        tracker_pos: Tracker position errors.
+        tracker_att: Tracker attitude errors.
+    """
+
+    enabled: bool = False
+    gyro: GyroSpec = field(default_factory=GyroSpec)
+    accel: AccelSpec = field(default_factory=AccelSpec)
+    tracker_pos: TrackerPosSpec = field(default_factory=TrackerPosSpec)
+    tracker_att: TrackerAttSpec = field(default_factory=TrackerAttSpec)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class PlantEffects:
     """The plant-side settings shared by ``PlantOptions`` and a scenario's ``plant:`` section.
 
@@ -79,7 +161,8 @@ class PlantEffects:
         motor_time_constant_s: First-order rotor-speed lag; 0 means instant rotors.
         wind: Wind model (plant-side).
         noise: Sensor noise on the measured state.
-        seed: Seed for gusts and noise; same seed, same run.
+        sensors: IMU and tracker samples for an estimator (off by default).
+        seed: Seed for gusts, noise and sensor errors; same seed, same run.
     """
 
     dt_s: float = 0.001
@@ -90,6 +173,7 @@ class PlantEffects:
     motor_time_constant_s: float = 0.0
     wind: WindSpec = field(default_factory=WindSpec)
     noise: NoiseSpec = field(default_factory=NoiseSpec)
+    sensors: SensorsSpec = field(default_factory=SensorsSpec)
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -156,6 +240,10 @@ class Plant(Protocol):
 
     def rotor_speeds_rad_s(self) -> np.ndarray:
         """The rotors' actual speeds now (differs from the command under motor lag)."""
+        ...
+
+    def read_sensors(self) -> list[SensorSample]:
+        """Sensor samples delivered since the last call, in time order (empty if sensors off)."""
         ...
 
     def close(self) -> None:

@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from controllers.base import Command, State
+from controllers.estimation.measurements import SensorKind, SensorSample
 from controllers.params import QuadParams
 from quadsim.errors import ModelError
 from quadsim.paths import default_model_path
@@ -27,6 +28,7 @@ from quadsim.plants import drag
 from quadsim.plants.allocation import Actuation, allocate
 from quadsim.plants.base import PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
+from quadsim.plants.sensors import SensorSuite
 
 _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -144,6 +146,29 @@ def read_properties(m: mujoco.MjModel) -> ModelProperties:
     )
 
 
+_SENSOR_NAMES = {
+    SensorKind.GYRO: "imu_gyro",
+    SensorKind.ACCEL: "imu_accel",
+    SensorKind.TRACKER_POS: "tracker_pos",
+    SensorKind.TRACKER_QUAT: "tracker_quat",
+}
+
+
+def _sensor_slices(path: Path, m: mujoco.MjModel) -> dict[SensorKind, slice]:
+    """Where each named sensor's values sit in ``sensordata``; ModelError if one is missing."""
+    out = {}
+    for kind, name in _SENSOR_NAMES.items():
+        sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)
+        if sid < 0:
+            raise ModelError(
+                f"{path}: plant.sensors needs a sensor named '{name}' "
+                f"(expected: {', '.join(_SENSOR_NAMES.values())}; see models/quadrotor.xml)"
+            )
+        adr, dim = int(m.sensor_adr[sid]), int(m.sensor_dim[sid])
+        out[kind] = slice(adr, adr + dim)
+    return out
+
+
 def _override_from_params(m: mujoco.MjModel, p: QuadParams, dt_s: float) -> None:
     body = int(m.jnt_bodyid[0])
     m.body_mass[body] = p.mass_kg
@@ -185,6 +210,10 @@ class MujocoPlant:
         self._gusts = Gusts(options.wind, options.dt_s, options.seed)
         self._lag = MotorLag(options.motor_time_constant_s, options.dt_s)
         self._noise = SensorNoise(options.noise, options.seed)
+        self._sensors = SensorSuite(options.sensors, options.dt_s, options.seed)
+        self._sensor_slices = (
+            _sensor_slices(self.model_path, self.model) if self._sensors.enabled else {}
+        )
         self._gusty = any(s > 0.0 for s in options.wind.gust_std_m_s)
         self._lagged = options.motor_time_constant_s > 0.0
         self._cmd_speeds = np.zeros(4)
@@ -216,6 +245,11 @@ class MujocoPlant:
         self.time_s = 0.0
         self._bad = False
         mujoco.mj_forward(self.model, self.data)
+        self._sensors.reset()
+        if self._sensors.due():
+            # The accelerometer at t = 0 feels the hover thrust the first step will hold.
+            self._set_ctrl(hover)
+            self._sensors.sample(self._ideal_readings())
         return self._state()
 
     def apply(self, cmd: Command) -> Actuation:
@@ -226,6 +260,23 @@ class MujocoPlant:
 
     def advance(self, n_steps: int) -> State:
         """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
+        for chunk, sample in self._sensors.schedule(n_steps):
+            self._integrate(chunk)
+            if sample:
+                self._sensors.sample(self._ideal_readings())
+        return self._state()
+
+    def read_sensors(self) -> list[SensorSample]:
+        """Sensor samples delivered since the last call (empty with ``plant.sensors`` off)."""
+        return self._sensors.read()
+
+    def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
+        # mj_step evaluates sensors before it integrates; recompute them for the new state.
+        mujoco.mj_forward(self.model, self.data)
+        data = self.data.sensordata
+        return {kind: data[sl].copy() for kind, sl in self._sensor_slices.items()}
+
+    def _integrate(self, n_steps: int) -> None:
         m, d = self.model, self.data
         before = self._warning_count()
         if not self._lagged and not self._gusty:
@@ -241,7 +292,6 @@ class MujocoPlant:
                 mujoco.mj_step(m, d)
         self._bad = self._bad or self._warning_count() > before
         self.time_s += n_steps * self.dt_s
-        return self._state()
 
     @property
     def wind_w(self) -> np.ndarray:
