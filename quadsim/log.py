@@ -42,6 +42,10 @@ class Log:
         solver_status: ``controllers.base.SolverStatus`` codes, shape (N,).
         solver_cost: Optimal cost (NaN without a solver), shape (N,).
         wind_w: Wind at ``t_s``, m/s, shape (N, 3).
+        force_estimated_w: The estimator's force disturbance estimate, N, shape (N, 3); NaN
+            without one (None in logs written before it existed).
+        estimator_ms: Estimator call time, ms, shape (N,); NaN with ``estimator: truth``.
+        delay_steps: Physics steps between each command's measurement and its application.
         command_kind: ``rotor_speeds`` or ``wrench``.
         diverged_at_s: Time the run was stopped for divergence, or None.
         divergence_reason: Why it was stopped, or "".
@@ -63,6 +67,9 @@ class Log:
     solver_status: np.ndarray
     solver_cost: np.ndarray
     wind_w: np.ndarray
+    force_estimated_w: np.ndarray | None = None
+    estimator_ms: np.ndarray | None = None
+    delay_steps: np.ndarray | None = None
     command_kind: str = "wrench"
     diverged_at_s: float | None = None
     divergence_reason: str = ""
@@ -81,7 +88,11 @@ class Log:
     def save_npz(self, path: str | Path) -> None:
         """Write every array and the scalar fields to one ``.npz`` file."""
         names = [f.name for f in fields(self)]
-        arrays = {n: getattr(self, n) for n in names if n not in _SCALAR_FIELDS}
+        arrays = {
+            n: getattr(self, n)
+            for n in names
+            if n not in _SCALAR_FIELDS and getattr(self, n) is not None
+        }
         scalars = {n: getattr(self, n) for n in names if n in _SCALAR_FIELDS}
         np.savez_compressed(path, **arrays, _scalars=json.dumps(scalars))
 

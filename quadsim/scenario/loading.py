@@ -9,7 +9,7 @@ so they are checked exactly like the file.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,8 @@ from quadsim.scenario.plugins import CONTROLLERS
 from quadsim.scenario.schema import build, coerce, fail, reject_unknown_keys
 from quadsim.scenario.sections import (
     DivergenceSpec,
+    EstimatorKind,
+    EstimatorSpec,
     InitialState,
     MetricSpec,
     PlantKind,
@@ -32,8 +34,8 @@ from quadsim.scenario.sections import (
 from quadsim.scenario.trajectories import TRAJECTORIES
 
 __all__ = [
-    "ControllerSpec", "DivergenceSpec", "InitialState", "MetricSpec", "PlantKind", "PlantSpec",
-    "Scenario", "load_scenario", "resolve_scenario_path",
+    "ControllerSpec", "DivergenceSpec", "EstimatorKind", "EstimatorSpec", "InitialState",
+    "MetricSpec", "PlantKind", "PlantSpec", "Scenario", "load_scenario", "resolve_scenario_path",
 ]  # fmt: skip
 
 
@@ -74,6 +76,9 @@ class Scenario:
     divergence: DivergenceSpec
     thresholds: Mapping[str, float]
     paper: str | None
+    estimator: EstimatorSpec = field(default_factory=EstimatorSpec)
+    control_delay_s: float = 0.0
+    control_delay: str = "fixed"
 
     def plant_options(self) -> PlantOptions:
         """The ``PlantOptions`` this scenario's plant is built with."""
@@ -84,15 +89,23 @@ class Scenario:
         """Physics steps per control period."""
         return int(round(self.control_period_s / self.plant.dt_s))
 
+    @property
+    def control_delay_steps(self) -> int:
+        """``control_delay_s`` rounded to whole physics steps."""
+        return int(round(self.control_delay_s / self.plant.dt_s))
+
 
 _TOP_KEYS = (
     "name",
     "description",
     "duration_s",
     "control_period_s",
+    "control_delay_s",
+    "control_delay",
     "initial_state",
     "reference",
     "plant",
+    "estimator",
     "vehicle",
     "controllers",
     "metrics",
@@ -158,6 +171,19 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
             "control_period_s",
             f"must be a positive multiple of plant.dt_s ({plant.dt_s}), got {period}",
         )
+    estimator = build(EstimatorSpec, raw.get("estimator"), source=source, where="estimator")
+    if estimator.kind is EstimatorKind.EKF and not plant.sensors.enabled:
+        fail(
+            source,
+            "estimator.kind",
+            "ekf needs plant.sensors.enabled: true (the filter fuses the IMU and tracker samples)",
+        )
+    delay_s = _scalar(raw, "control_delay_s", float, source, default=0.0)
+    delay_mode = _scalar(raw, "control_delay", str, source, default="fixed")
+    if delay_s < 0.0:
+        fail(source, "control_delay_s", f"must be >= 0 (s), got {delay_s}")
+    if delay_mode not in ("fixed", "measured"):
+        fail(source, "control_delay", f"must be 'fixed' or 'measured', got {delay_mode!r}")
     thresholds = _flatten(raw.get("thresholds") or {})
     if not isinstance(thresholds, dict) or not all(
         isinstance(v, int | float) and not isinstance(v, bool) for v in thresholds.values()
@@ -183,6 +209,9 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
         divergence=build(DivergenceSpec, raw.get("divergence"), source=source, where="divergence"),
         thresholds={str(k): float(v) for k, v in thresholds.items()},
         paper=_scalar(raw, "paper", str, source, default=None),
+        estimator=estimator,
+        control_delay_s=delay_s,
+        control_delay=delay_mode,
     )
 
 

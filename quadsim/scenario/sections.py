@@ -1,4 +1,4 @@
-"""Fixed sections of a scenario file: plant, initial_state, metrics and divergence.
+"""Fixed sections of a scenario file: plant, estimator, initial_state, metrics and divergence.
 
 Each is a frozen dataclass whose fields are the YAML keys; range checks in ``__post_init__`` raise
 ``ValueError`` starting with the field name, which ``quadsim.scenario.schema.build`` turns into
@@ -8,11 +8,12 @@ a message with the full key path. The schema is documented in ``docs/scenarios.m
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from controllers.base import State
+from controllers.estimation.config import EKFConfig
 from quadsim.plants.base import PlantEffects
 
 
@@ -29,6 +30,26 @@ class PlantSpec(PlantEffects):
 
     kind: PlantKind = PlantKind.MUJOCO
     model: str | None = None
+
+
+class EstimatorKind(enum.StrEnum):
+    """What every controller of the scenario is handed (``docs/estimation.md``)."""
+
+    TRUTH = "truth"  # the plant's state, plus plant.noise if set (the bench's original loop)
+    EKF = "ekf"  # the EKF's estimate from plant.sensors samples
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class EstimatorSpec:
+    """The ``estimator:`` section, applied to every controller of the scenario (a fair test).
+
+    Attributes:
+        kind: ``truth`` (default) or ``ekf``.
+        config: ``EKFConfig`` fields (used with ``kind: ekf``).
+    """
+
+    kind: EstimatorKind = EstimatorKind.TRUTH
+    config: EKFConfig = field(default_factory=EKFConfig)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

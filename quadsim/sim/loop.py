@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from controllers.base import Command, Controller, SolverStatus, State, Trajectory
+from controllers.estimation.protocol import Estimator
 from quadsim.errors import QuadsimError
 from quadsim.log import Log
 from quadsim.plants.base import Plant
@@ -32,6 +34,11 @@ class LoopSettings:
         substeps: Plant steps per control period.
         max_position_error_m: Stop when ||p_ref - p|| exceeds this, m.
         max_tilt_rad: Stop when |roll| or |pitch| exceeds this, rad.
+        control_delay_steps: Physics steps between the measurement a command is computed from
+            and the moment the plant applies it (0: at once, the paper's loop).
+        measured_delay: Instead, apply each command after that call's measured controller
+            (and estimator) time, rounded up to physics steps.
+        dt_s: Physics step, s (to convert a measured time into steps).
     """
 
     duration_s: float
@@ -39,6 +46,9 @@ class LoopSettings:
     substeps: int
     max_position_error_m: float = 50.0
     max_tilt_rad: float = 1.4
+    control_delay_steps: int = 0
+    measured_delay: bool = False
+    dt_s: float = 0.001
 
 
 class _Buffers:
@@ -50,7 +60,8 @@ class _Buffers:
 
         self.x, self.x_measured, self.command = nan(12), nan(12), nan(4)
         self.wrench, self.speeds, self.speeds_actual = nan(4), nan(4), nan(4)
-        self.wind = nan(3)
+        self.wind, self.force_est, self.estimator_ms = nan(3), nan(3), nan()
+        self.delay_steps = np.zeros(n, dtype=np.int64)
         self.saturated = np.zeros((n, 4), dtype=bool)
         self.solve_ms, self.cost = nan(), nan()
         self.iterations = np.zeros(n, dtype=np.int64)
@@ -64,6 +75,7 @@ def simulate(
     x0: State,
     settings: LoopSettings,
     *,
+    estimator: Estimator | None = None,
     progress: ProgressFn | None = None,
     meta: dict | None = None,
 ) -> Log:
@@ -75,6 +87,8 @@ def simulate(
         reference: The trajectory to track.
         x0: Initial state.
         settings: Timing and stop rules.
+        estimator: Hands controllers its estimate from the plant's sensor samples (Algorithm
+            2, line 12); None hands them ``plant.measure()`` (true state plus noise).
         progress: Called as ``progress(done_steps, total_steps)`` now and then.
         meta: Provenance stored in the log.
 
@@ -88,6 +102,9 @@ def simulate(
     buf = _Buffers(n)
     plant.reset(x0)
     controller.reset(x0)
+    if estimator is not None:
+        estimator.reset(x0)
+    actuation = _Actuator(plant, buf, settings.substeps)
     x_true = x0
     stop_reason, rows, kind = "", n, "wrench"
     report_every = max(1, n // 100)
@@ -98,32 +115,107 @@ def simulate(
         if stop_reason:
             rows = k  # the offending state is described in the reason, not logged
             break
-        x_meas = plant.measure()
+        started = time.perf_counter()
+        x_meas = _observe(plant, estimator, float(t_grid[k]), actuation.held_wrench, buf, k)
+        observed = time.perf_counter()
         buf.x_measured[k] = x_meas.to_vector()
         buf.speeds_actual[k] = plant.rotor_speeds_rad_s()
         buf.wind[k] = plant.wind_w
         try:
-            started = time.perf_counter()
             cmd = controller(float(t_grid[k]), x_meas, reference)
-            buf.solve_ms[k] = (time.perf_counter() - started) * 1e3
+            done = time.perf_counter()
+            buf.solve_ms[k] = (done - observed) * 1e3
         except QuadsimError as exc:
             stop_reason, rows = f"controller error: {exc}", k
             break
         kind = cmd.kind.value
-        _record_command(buf, k, cmd, plant)
+        _record_info(buf, k, cmd)
+        buf.delay_steps[k] = _delay_steps(settings, done - started)
+        actuation.issue(k, cmd, int(buf.delay_steps[k]))
         if k < n - 1:
-            x_true = plant.advance(settings.substeps)
+            x_true = actuation.advance(k)
         if progress is not None and (k % report_every == 0 or k == n - 1):
             progress(k + 1, n)
+    actuation.flush()
     return _to_log(controller.name, t_grid, ref_table, buf, rows, kind, stop_reason, meta)
 
 
-def _record_command(buf: _Buffers, k: int, cmd: Command, plant: Plant) -> None:
-    act = plant.apply(cmd)
+def _observe(
+    plant: Plant,
+    estimator: Estimator | None,
+    t_s: float,
+    held: np.ndarray | None,
+    buf: _Buffers,
+    k: int,
+) -> State:
+    """What the controller is handed: the plant's measured state, or the estimator's output."""
+    if estimator is None:
+        return plant.measure()
+    started = time.perf_counter()
+    x_hat = estimator.update(t_s, plant.read_sensors(), held)
+    buf.estimator_ms[k] = (time.perf_counter() - started) * 1e3
+    if x_hat.force_w is not None:
+        buf.force_est[k] = x_hat.force_w
+    return x_hat
+
+
+def _delay_steps(settings: LoopSettings, elapsed_s: float) -> int:
+    if settings.measured_delay:
+        return int(math.ceil(elapsed_s / settings.dt_s - 1e-9))
+    return settings.control_delay_steps
+
+
+class _Actuator:
+    """Applies each command ``delay`` physics steps after it was computed (0: at once).
+
+    With no delay every command is applied at its own control instant and the plant advances
+    the whole control period in one call, exactly the loop without this feature.
+    """
+
+    def __init__(self, plant: Plant, buf: _Buffers, substeps: int) -> None:
+        self._plant, self._buf, self._substeps = plant, buf, substeps
+        self._pending: deque[tuple[int, int, Command]] = deque()
+        self.held_wrench: np.ndarray | None = None
+        self._step = 0
+
+    def issue(self, k: int, cmd: Command, delay_steps: int) -> None:
+        """Queue the command computed at control step ``k``."""
+        self._pending.append((k * self._substeps + delay_steps, k, cmd))
+        self._apply_due(self._step)
+
+    def advance(self, k: int) -> State:
+        """Integrate to control step ``k + 1``, applying queued commands when they fall due."""
+        target = (k + 1) * self._substeps
+        while self._pending and self._pending[0][0] < target:
+            due = self._pending[0][0]
+            if due > self._step:
+                self._plant.advance(due - self._step)
+                self._step = due
+            self._apply_due(self._step)
+        state = self._plant.advance(target - self._step)
+        self._step = target
+        return state
+
+    def flush(self) -> None:
+        """Log the actuation of commands still queued at the end (never flown)."""
+        while self._pending:
+            self._apply(*self._pending.popleft()[1:])
+
+    def _apply_due(self, step: int) -> None:
+        while self._pending and self._pending[0][0] <= step:
+            self._apply(*self._pending.popleft()[1:])
+
+    def _apply(self, k: int, cmd: Command) -> None:
+        act = self._plant.apply(cmd)
+        self.held_wrench = act.wrench
+        buf = self._buf
+        buf.wrench[k] = act.wrench
+        buf.speeds[k] = act.rotor_speeds_rad_s
+        buf.saturated[k] = act.saturated
+
+
+def _record_info(buf: _Buffers, k: int, cmd: Command) -> None:
     buf.command[k] = cmd.values
-    buf.wrench[k] = act.wrench
-    buf.speeds[k] = act.rotor_speeds_rad_s
-    buf.saturated[k] = act.saturated
     info = cmd.info
     if "status" in info:
         buf.status[k] = int(info["status"])
@@ -171,6 +263,9 @@ def _to_log(
         solver_status=buf.status[r],
         solver_cost=buf.cost[r],
         wind_w=buf.wind[r],
+        force_estimated_w=buf.force_est[r],
+        estimator_ms=buf.estimator_ms[r],
+        delay_steps=buf.delay_steps[r],
         command_kind=kind,
         diverged_at_s=diverged_at,
         divergence_reason=stop_reason,

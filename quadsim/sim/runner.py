@@ -11,11 +11,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from controllers.estimation.ekf import EKF
+from controllers.estimation.protocol import Estimator
 from quadsim.analysis.metrics import compute_metrics
 from quadsim.analysis.run import RunResult
 from quadsim.errors import ScenarioError
 from quadsim.plants.base import Plant, PlantOptions
-from quadsim.scenario.loading import ControllerSpec, PlantKind, Scenario
+from quadsim.scenario.loading import ControllerSpec, EstimatorKind, PlantKind, Scenario
 from quadsim.scenario.plugins import CONTROLLERS
 from quadsim.sim.loop import LoopSettings, ProgressFn, simulate
 
@@ -34,6 +36,13 @@ def make_plant(kind: PlantKind, options: PlantOptions, model: str | None, base_d
         else (base_dir / model if not Path(model).is_absolute() else Path(model))
     )
     return MujocoPlant(options, model_path=path)
+
+
+def make_estimator(scenario: Scenario) -> Estimator | None:
+    """A fresh estimator for one run (None for ``estimator.kind: truth``)."""
+    if scenario.estimator.kind is EstimatorKind.TRUTH:
+        return None
+    return EKF(scenario.estimator.config, scenario.vehicle, scenario.plant.drag)
 
 
 def select_controllers(scenario: Scenario, names: Sequence[str]) -> tuple[ControllerSpec, ...]:
@@ -65,6 +74,9 @@ def run_scenario(
         substeps=scenario.substeps,
         max_position_error_m=scenario.divergence.max_position_error_m,
         max_tilt_rad=scenario.divergence.max_tilt_rad,
+        control_delay_steps=scenario.control_delay_steps,
+        measured_delay=scenario.control_delay == "measured",
+        dt_s=scenario.plant.dt_s,
     )
     for spec in select_controllers(scenario, controllers):
         plugin = CONTROLLERS[spec.kind]
@@ -85,6 +97,7 @@ def run_scenario(
                 scenario.reference,
                 scenario.initial_state.to_state(),
                 settings,
+                estimator=make_estimator(scenario),
                 progress=progress,
                 meta=_meta(scenario, spec),
             )
@@ -109,4 +122,5 @@ def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:
         "plant": scenario.plant.kind.value,
         "seed": scenario.plant.seed,
         "controller_kind": spec.kind,
+        "estimator": scenario.estimator.kind.value,
     }

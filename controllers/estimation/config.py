@@ -1,0 +1,64 @@
+"""Settings of the extended Kalman filter (``docs/estimation.md``, "Tuning").
+
+Measurement standard deviations default to the bench's sensor defaults (``plant.sensors``:
+BMI088-class IMU, motion-capture tracker), i.e. the filter is tuned from the data sheet.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class EKFConfig:
+    """EKF settings; every value is a standard deviation (per sample or per sqrt(s)).
+
+    Attributes:
+        estimate_force: Augment the state with a constant world-frame force disturbance, N.
+        gyro_std: Gyro noise per sample, rad/s.
+        accel_std: Accelerometer noise per sample, m/s^2.
+        tracker_pos_std: Tracker position noise, m.
+        tracker_att_std: Tracker attitude noise per Euler angle, rad.
+        accel_process_std: White unmodelled acceleration driving the velocity states,
+            m/s^2 per sqrt(Hz).
+        angular_accel_process_std: Unmodelled angular acceleration on the body rates,
+            rad/s^2 per sqrt(Hz).
+        pos_process_std: Small random walk on position, m/sqrt(s) (keeps P regular).
+        euler_process_std: Small random walk on the Euler angles, rad/sqrt(s).
+        force_process_std: Random walk of the force disturbance, N/sqrt(s): how fast the
+            estimate may follow a changing wind or a lagging thrust.
+        initial_pos_std: Initial position uncertainty, m.
+        initial_vel_std: Initial velocity uncertainty, m/s.
+        initial_euler_std: Initial attitude uncertainty, rad.
+        initial_omega_std: Initial body-rate uncertainty, rad/s.
+        initial_force_std: Initial force uncertainty, N.
+        compensate_latency: Compare a late tracker sample with the state extrapolated back to
+            its timestamp (first order) instead of with the current state.
+        compile: Compile the filter's CasADi functions to C (cached like the NMPC's).
+        cache_dir: Cache directory override (see ``controllers.nmpc.codegen``).
+    """
+
+    estimate_force: bool = True
+    gyro_std: float = 5.46e-3
+    accel_std: float = 3.84e-2
+    tracker_pos_std: float = 1.0e-3
+    tracker_att_std: float = 1.75e-3
+    accel_process_std: float = 0.5
+    angular_accel_process_std: float = 5.0
+    pos_process_std: float = 1.0e-4
+    euler_process_std: float = 1.0e-4
+    force_process_std: float = 2.0
+    initial_pos_std: float = 0.05
+    initial_vel_std: float = 0.1
+    initial_euler_std: float = 0.05
+    initial_omega_std: float = 0.1
+    initial_force_std: float = 2.0
+    compensate_latency: bool = True
+    compile: bool = True
+    cache_dir: str | None = None
+
+    def __post_init__(self) -> None:
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if isinstance(value, float) and not value > 0.0:
+                raise ValueError(f"{name} must be > 0, got {value}")
