@@ -43,11 +43,11 @@ class EKFConfig:
     accel_std: float = 3.84e-2
     tracker_pos_std: float = 1.0e-3
     tracker_att_std: float = 1.75e-3
-    accel_process_std: float = 0.5
-    angular_accel_process_std: float = 5.0
+    accel_process_std: float = 0.05
+    angular_accel_process_std: float = 2.0
     pos_process_std: float = 1.0e-4
     euler_process_std: float = 1.0e-4
-    force_process_std: float = 2.0
+    force_process_std: float = 1.0
     initial_pos_std: float = 0.05
     initial_vel_std: float = 0.1
     initial_euler_std: float = 0.05

@@ -24,6 +24,7 @@ from controllers.base import State, wrap_angle_rad
 from controllers.estimation.config import EKFConfig
 from controllers.estimation.measurements import SensorKind, SensorSample, quat_to_euler_zyx
 from controllers.model import NU, NX, dynamics, rk4_step, rotation_body_to_world
+from controllers.nmpc.sensitivities import BoundFunction
 from controllers.params import DragParams, QuadParams
 
 
@@ -48,23 +49,18 @@ def _functions(params: QuadParams, drag: DragParams, nd: int) -> dict[str, ca.Fu
     accel = ca.mtimes(rot.T, x_dot[3:6] + ca.DM([0.0, 0.0, params.gravity_m_s2]))
     att = x[6:9] - delta * x_dot[6:9]
     pos = x[0:3] - delta * x[3:6]
+
+    def fn(name: str, inputs: list, names: list[str], out: ca.SX, jac_name: str) -> ca.Function:
+        # Dense outputs: the zero-copy buffers are filled with every entry, zeros included.
+        jac = ca.densify(ca.jacobian(out, z))
+        out_name = "z_next" if jac_name == "A" else "h"
+        return ca.Function(name, inputs, [ca.densify(out), jac], names, [out_name, jac_name])
+
     return {
-        "predict": ca.Function(
-            "ekf_predict",
-            [z, u, dt],
-            [z_next, ca.jacobian(z_next, z)],
-            ["z", "u", "dt"],
-            ["z_next", "A"],
-        ),
-        "accel": ca.Function(
-            "ekf_accel", [z, u], [accel, ca.jacobian(accel, z)], ["z", "u"], ["h", "H"]
-        ),
-        "att": ca.Function(
-            "ekf_att", [z, delta], [att, ca.jacobian(att, z)], ["z", "delta"], ["h", "H"]
-        ),
-        "pos": ca.Function(
-            "ekf_pos", [z, delta], [pos, ca.jacobian(pos, z)], ["z", "delta"], ["h", "H"]
-        ),
+        "predict": fn("ekf_predict", [z, u, dt], ["z", "u", "dt"], z_next, "A"),
+        "accel": fn("ekf_accel", [z, u], ["z", "u"], accel, "H"),
+        "att": fn("ekf_att", [z, delta], ["z", "delta"], att, "H"),
+        "pos": fn("ekf_pos", [z, delta], ["z", "delta"], pos, "H"),
     }
 
 
@@ -88,17 +84,26 @@ class EKF:
             from controllers.nmpc.codegen import compiled
 
             fns = {k: compiled(fn, directory=cfg.cache_dir)[0] for k, fn in fns.items()}
-        self._fns = fns
+        # Zero-copy calls: inputs and outputs are these arrays (a DM round trip costs ~100 us).
+        self._z, self._u = np.zeros(self.nz), np.zeros(NU)
+        self._dt, self._delta = np.zeros(1), np.zeros(1)
+        self._fns = {
+            "predict": BoundFunction(fns["predict"], (self._z, self._u, self._dt)),
+            "accel": BoundFunction(fns["accel"], (self._z, self._u)),
+            "att": BoundFunction(fns["att"], (self._z, self._delta)),
+            "pos": BoundFunction(fns["pos"], (self._z, self._delta)),
+        }
         rates = [cfg.pos_process_std] * 3 + [cfg.accel_process_std] * 3
         rates += [cfg.euler_process_std] * 3 + [cfg.angular_accel_process_std] * 3
         rates += [cfg.force_process_std] * self.nd
         self._q_rate = np.square(rates)
         self._r = {
-            SensorKind.GYRO: cfg.gyro_std**2 * np.eye(3),
-            SensorKind.ACCEL: cfg.accel_std**2 * np.eye(3),
-            SensorKind.TRACKER_POS: cfg.tracker_pos_std**2 * np.eye(3),
-            SensorKind.TRACKER_QUAT: cfg.tracker_att_std**2 * np.eye(3),
+            SensorKind.GYRO: np.full(3, cfg.gyro_std**2),
+            SensorKind.ACCEL: np.full(3, cfg.accel_std**2),
+            SensorKind.TRACKER_POS: np.full(3, cfg.tracker_pos_std**2),
+            SensorKind.TRACKER_QUAT: np.full(3, cfg.tracker_att_std**2),
         }
+        self._eye = np.eye(self.nz)
         self._h_gyro = np.zeros((3, self.nz))
         self._h_gyro[:, 9:12] = np.eye(3)
         self.reset(State.zero())
@@ -126,11 +131,17 @@ class EKF:
         Returns:
             The estimate at ``t_s``; ``force_w`` is the disturbance estimate when estimated.
         """
-        u = self.params.hover_wrench if wrench is None else np.asarray(wrench, dtype=float)
-        for sample in samples:
-            self._predict_to(sample.t_s, u)
-            self._correct(sample, u)
-        self._predict_to(t_s, u)
+        self._u[:] = self.params.hover_wrench if wrench is None else wrench
+        i = 0
+        while i < len(samples):
+            # Samples taken at the same instant (gyro and accelerometer) form one update.
+            j = i + 1
+            while j < len(samples) and samples[j].t_s == samples[i].t_s:
+                j += 1
+            self._predict_to(samples[i].t_s)
+            self._correct(samples[i:j])
+            i = j
+        self._predict_to(t_s)
         return self.estimate()
 
     def estimate(self) -> State:
@@ -140,39 +151,51 @@ class EKF:
             return state
         return State(state.pos_w, state.vel_w, state.euler_rad, state.omega_b, self.z[NX:].copy())
 
-    def _predict_to(self, t_s: float, u: np.ndarray) -> None:
+    def _predict_to(self, t_s: float) -> None:
         dt = t_s - self.t_s
         if dt <= 1e-12:
             return
-        z_next, a = self._fns["predict"](self.z, u, dt)
-        a = np.asarray(a)
-        self.z = np.asarray(z_next).ravel()
+        self._z[:], self._dt[0] = self.z, dt
+        fn = self._fns["predict"]
+        fn.trigger()
+        a = fn.out["A"].T  # CasADi's column-major (nz, nz) read row-major is A^T
+        self.z = fn.out["z_next"].copy()
         self.P = a @ self.P @ a.T + np.diag(self._q_rate * dt)
         self.t_s = t_s
 
-    def _correct(self, sample: SensorSample, u: np.ndarray) -> None:
-        kind = sample.kind
-        delta = max(self.t_s - sample.t_s, 0.0) if self.config.compensate_latency else 0.0
-        if kind is SensorKind.GYRO:
-            h, jac = self.z[9:12], self._h_gyro
-            innovation = sample.value - h
-        elif kind is SensorKind.ACCEL:
-            h, jac = self._fns["accel"](self.z, u)
-            innovation = sample.value - np.asarray(h).ravel()
-        elif kind is SensorKind.TRACKER_POS:
-            h, jac = self._fns["pos"](self.z, delta)
-            innovation = sample.value - np.asarray(h).ravel()
-        else:
-            h, jac = self._fns["att"](self.z, delta)
-            euler = quat_to_euler_zyx(sample.value)
-            innovation = np.asarray(wrap_angle_rad(euler - np.asarray(h).ravel()))
-        self._kalman(np.asarray(jac), innovation, self._r[kind])
+    def _correct(self, group: list[SensorSample]) -> None:
+        """One Kalman update with every sample of ``group`` (same timestamp) stacked."""
+        self._z[:] = self.z
+        delta = max(self.t_s - group[0].t_s, 0.0) if self.config.compensate_latency else 0.0
+        self._delta[0] = delta
+        rows, innovations, variances = [], [], []
+        for sample in group:
+            jac, innovation = self._innovation(sample)
+            rows.append(jac)
+            innovations.append(innovation)
+            variances.append(self._r[sample.kind])
+        self._kalman(np.vstack(rows), np.concatenate(innovations), np.concatenate(variances))
 
-    def _kalman(self, jac: np.ndarray, innovation: np.ndarray, r: np.ndarray) -> None:
+    def _innovation(self, sample: SensorSample) -> tuple[np.ndarray, np.ndarray]:
+        kind = sample.kind
+        if kind is SensorKind.GYRO:
+            return self._h_gyro, sample.value - self.z[9:12]
+        name = {SensorKind.ACCEL: "accel", SensorKind.TRACKER_POS: "pos"}.get(kind, "att")
+        fn = self._fns[name]
+        fn.trigger()
+        h, jac = fn.out["h"], fn.out["H"].T
+        if kind is SensorKind.TRACKER_QUAT:
+            euler = quat_to_euler_zyx(sample.value)
+            return jac.copy(), np.asarray(wrap_angle_rad(euler - h))
+        return jac.copy(), sample.value - h
+
+    def _kalman(self, jac: np.ndarray, innovation: np.ndarray, r_diag: np.ndarray) -> None:
         ph = self.P @ jac.T
-        s = jac @ ph + r
-        gain = np.linalg.solve(s, ph.T).T
+        s = jac @ ph
+        s.flat[:: s.shape[0] + 1] += r_diag
+        gain = ph @ np.linalg.inv(s)
         self.z = self.z + gain @ innovation
-        ikh = np.eye(self.nz) - gain @ jac
-        self.P = ikh @ self.P @ ikh.T + gain @ r @ gain.T
+        ikh = self._eye - gain @ jac
+        # Joseph form: stays symmetric positive definite under round-off.
+        self.P = ikh @ self.P @ ikh.T + (gain * r_diag) @ gain.T
         self.updates += 1

@@ -58,6 +58,9 @@ class NMPCConfig:
             penalised OCP has the hard-constrained optimum whenever that is feasible; when it
             is not (a measured state already beyond the bound), both modes minimise the
             violation instead of failing.
+        offset_free: Add the estimated world-frame force disturbance (``State.force_w``,
+            from ``estimator.kind: ekf``) to the prediction model, held over the horizon: an
+            input of the compiled problem, not a rebuild per step. No estimate: zero force.
         solver: ``rti`` (fast, default) or ``ipopt`` (converged reference).
         rti_iterations: Most Gauss-Newton iterations per call (1 = real-time iteration).
         rti_cold_iterations: Most iterations of a call without a previous plan (first call
@@ -100,6 +103,7 @@ class NMPCConfig:
     max_body_rate_rad_s: float | None = None
     rotor_thrust_limits: bool = True
     state_bound_penalty: float = 1e4
+    offset_free: bool = False
     solver: SolverMode = SolverMode.RTI
     rti_iterations: int = 1
     rti_cold_iterations: int = 50

@@ -69,24 +69,33 @@ class NMPC:
         self.restarts = 0
 
     def __call__(self, t_s: float, x: State, ref: Trajectory) -> Command:
-        """Solve the OCP from ``x`` and return the first input block as a wrench command."""
+        """Solve the OCP from ``x`` and return the first input block as a wrench command.
+
+        With ``config.offset_free`` the prediction includes ``x.force_w`` (the estimator's
+        force disturbance; zero when ``x`` carries none).
+        """
         x0 = x.to_vector()
         samples = ref.sample(t_s + self._offsets)
         ref_rows = reference_matrix(samples.pos_w, samples.vel_w, samples.yaw_rad, float(x0[8]))
         cold = self._plan is None
         guess = self.ocp.hover_plan() if cold else shift_plan(self._plan)
         inject = self.calls in self._injected
+        force = x.force_w if self.config.offset_free else None
         t0 = time.perf_counter()
         restarted = False
         if np.isfinite(x0).all():
-            result = self._solver.solve(x0, ref_rows, guess, cold=cold, inject_failure=inject)
+            result = self._solver.solve(
+                x0, ref_rows, guess, cold=cold, inject_failure=inject, force_w=force
+            )
             if not result.usable and not cold and self.config.restart_cold_on_failure:
                 # A shifted plan whose prediction nears pitch pi/2 gives a singular QP; from
                 # hover the prediction stays regular.
                 restarted = True
                 self.restarts += 1
                 hover = self.ocp.hover_plan()
-                result = self._solver.solve(x0, ref_rows, hover, cold=True, inject_failure=inject)
+                result = self._solver.solve(
+                    x0, ref_rows, hover, cold=True, inject_failure=inject, force_w=force
+                )
         else:
             result = SolveResult(guess, int(SolverStatus.FAILED), False, 0, float("nan"), {})
         solve_s = time.perf_counter() - t0

@@ -40,8 +40,10 @@ def _nlp(ocp: TrackingOCP, step: ca.Function) -> dict[str, ca.SX]:
     n, nc = ocp.horizon, ocp.control_horizon
     u = ca.SX.sym("U", NU, nc)
     x = ca.SX.sym("X", NX, n)
-    p = ca.SX.sym("p", NX + NREF * (n + 1))
-    x0, ref = p[:NX], ca.reshape(p[NX:], NREF, n + 1)
+    nd = 3 if ocp.offset_free else 0
+    p = ca.SX.sym("p", NX + NREF * (n + 1) + nd)
+    x0, ref = p[:NX], ca.reshape(p[NX : NX + NREF * (n + 1)], NREF, n + 1)
+    force = [p[NX + NREF * (n + 1) :]] if nd else []
     cost = ca.SX(0)
     defects = []
     prev = x0
@@ -49,7 +51,7 @@ def _nlp(ocp: TrackingOCP, step: ca.Function) -> dict[str, ca.SX]:
         j = ocp.block_of_stage(k)
         du = u[:, j] - ca.DM(ocp.u_hover)
         cost += ca.sum1(ca.DM(ocp.r_diag) * du * du)
-        defects.append(step(prev, u[:, j])[0] - x[:, k])
+        defects.append(step(prev, u[:, j], *force)[0] - x[:, k])
         e = ca.DM(ocp.sqrt_q) * (x[:NREF, k] - ref[:, k + 1])
         cost += ocp.stage_weight(k + 1) * ca.sumsqr(e)
         prev = x[:, k]
@@ -119,6 +121,7 @@ class IpoptSolver:
                 ),
             }
         self._memory: dict[str, np.ndarray] | None = None
+        self._force: list[np.ndarray] = []
 
     def reset(self) -> None:
         """Forget the previous primal-dual solution."""
@@ -132,6 +135,7 @@ class IpoptSolver:
         *,
         cold: bool = False,
         inject_failure: bool = False,
+        force_w: np.ndarray | None = None,
     ) -> SolveResult:
         """Solve to tolerance from ``guess`` (and the shifted previous primal-dual point).
 
@@ -142,6 +146,7 @@ class IpoptSolver:
             cold: No previous plan: also forget the primal-dual memory.
             inject_failure: Test hook: NaN references, so IPOPT itself fails and the real
                 failure path runs (CasADi refuses crossed bounds before IPOPT starts).
+            force_w: Force disturbance for an offset-free problem, N (None: zero).
 
         Returns:
             The plan and diagnostics; see ``SolveResult``.
@@ -149,7 +154,8 @@ class IpoptSolver:
         ocp = self._ocp
         if cold:
             self._memory = None
-        params = np.concatenate([x0, ref.ravel()])
+        self._force = [] if not ocp.offset_free else [np.zeros(3) if force_w is None else force_w]
+        params = np.concatenate([x0, ref.ravel(), *self._force])
         if inject_failure:
             params[x0.size :] = np.nan  # IPOPT stops with Invalid_Number_Detected
         args = {"p": params, "lbx": self._lbx, "ubx": self._ubx, **self._g_bounds}
@@ -185,7 +191,7 @@ class IpoptSolver:
         nuv, nxv = self._nu_vars, self._nx_vars
         nbs = len(self._ocp.bounded_states)
         xs = mem["x"][nuv : nuv + nxv].reshape(-1, NX)
-        x_last = np.asarray(self._step(xs[-1], guess[-1])[0]).ravel()
+        x_last = np.asarray(self._step(xs[-1], guess[-1], *self._force)[0]).ravel()
         x_shift = np.concatenate([xs[1:].ravel(), x_last])
         lam_u = mem["lam_x"][:nuv].reshape(-1, NU)
         lam_x = [lam_u[1:].ravel(), lam_u[-1], np.zeros(nxv)]
@@ -208,7 +214,8 @@ class IpoptSolver:
     def _simulate(self, x0: np.ndarray, plan: np.ndarray) -> np.ndarray:
         xs, xk = [], x0
         for k in range(self._ocp.horizon):
-            xk = np.asarray(self._step(xk, plan[self._ocp.block_of_stage(k)])[0]).ravel()
+            u = plan[self._ocp.block_of_stage(k)]
+            xk = np.asarray(self._step(xk, u, *self._force)[0]).ravel()
             xs.append(xk)
         return np.concatenate(xs)
 

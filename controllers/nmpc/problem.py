@@ -51,6 +51,7 @@ class TrackingOCP:
         rotor_map: Inverse mixer, rotor thrusts = ``rotor_map @ u``, (4, 4), when input blocks
             are limited to what the rotors can produce; None otherwise.
         rotor_thrust_max: Largest thrust of one rotor, N.
+        offset_free: The prediction takes a world-frame force disturbance (3,) as a parameter.
     """
 
     horizon: int
@@ -68,6 +69,7 @@ class TrackingOCP:
     bound_penalty: float = 0.0
     rotor_map: np.ndarray | None = None
     rotor_thrust_max: float = 0.0
+    offset_free: bool = False
 
     @classmethod
     def from_config(cls, config: NMPCConfig, params: QuadParams) -> TrackingOCP:
@@ -100,6 +102,7 @@ class TrackingOCP:
             bound_penalty=config.state_bound_penalty,
             rotor_map=np.linalg.inv(params.mixer) if config.rotor_thrust_limits else None,
             rotor_thrust_max=params.rotor_thrust_max_n,
+            offset_free=config.offset_free,
         )
 
     def block_of_stage(self, k: int) -> int:
@@ -147,22 +150,27 @@ class TrackingOCP:
 def casadi_step(
     ocp: TrackingOCP, params: QuadParams, drag: DragParams, *, with_jacobians: bool = True
 ) -> ca.Function:
-    """SX function ``step(x, u) -> (x_next, A, B)``: one RK4 step and its Jacobians.
+    """SX function ``step(x, u[, d]) -> (x_next, A, B)``: one RK4 step and its Jacobians.
 
     Kept small on purpose: the horizon is unrolled in an MX graph that calls this 50 times,
     which compiles in about a second where expanding the whole horizon to SX does not finish.
-    ``with_jacobians=False`` gives ``step(x, u) -> x_next`` alone (cost evaluations).
+    ``with_jacobians=False`` gives ``step(x, u[, d]) -> x_next`` alone (cost evaluations).
+    With ``ocp.offset_free`` the third input ``d`` is the world-frame force disturbance, N.
     """
     x = ca.SX.sym("x", NX)
     u = ca.SX.sym("u", NU)
-    x_next = rk4_step(lambda xx, uu: dynamics(xx, uu, params=params, drag=drag), x, u, ocp.ts_s)
+    d = ca.SX.sym("d", 3) if ocp.offset_free else None
+    x_next = rk4_step(
+        lambda xx, uu: dynamics(xx, uu, params=params, drag=drag, force_w=d), x, u, ocp.ts_s
+    )
+    inputs, names = ([x, u, d], ["x", "u", "d"]) if ocp.offset_free else ([x, u], ["x", "u"])
     if not with_jacobians:
-        return ca.Function("nmpc_step_x", [x, u], [x_next], ["x", "u"], ["x_next"])
+        return ca.Function("nmpc_step_x", inputs, [x_next], names, ["x_next"])
     return ca.Function(
         "nmpc_step",
-        [x, u],
+        inputs,
         [x_next, ca.jacobian(x_next, x), ca.jacobian(x_next, u)],
-        ["x", "u"],
+        names,
         ["x_next", "A", "B"],
     )
 

@@ -82,8 +82,10 @@ class RTISolver:
         self._jc = self._a[nr:]
         self._x0, self._u = np.zeros(NX), np.zeros(nv)
         self._ref = np.zeros(NREF * (ocp.horizon + 1))
+        self._force = np.zeros(3)
+        args = (self._x0, self._u, self._ref) + ((self._force,) if ocp.offset_free else ())
         self._jac, self._res, self.origin = _bind_functions(
-            ocp, params, drag, config, (self._x0, self._u, self._ref), self._jc if nb else None
+            ocp, params, drag, config, args, self._jc if nb else None
         )
         self._h = np.zeros((nv, nv))
         self._rc = np.tile(ocp.r_diag, ocp.control_horizon) * np.repeat(ocp.block_count, NU)
@@ -113,6 +115,7 @@ class RTISolver:
         *,
         cold: bool = False,
         inject_failure: bool = False,
+        force_w: np.ndarray | None = None,
     ) -> SolveResult:
         """Run the Gauss-Newton iterations from ``guess``.
 
@@ -124,6 +127,7 @@ class RTISolver:
                 ``rti_cold_iterations`` instead of ``rti_iterations``.
             inject_failure: Test hook: give the QP crossed bounds so daqp reports it infeasible
                 and the real failure path runs.
+            force_w: Force disturbance for an offset-free problem, N (None: zero).
 
         Returns:
             The plan and diagnostics; not ``usable`` when a QP failed or the model gave
@@ -131,6 +135,7 @@ class RTISolver:
         """
         self._x0[:] = x0
         self._ref[:] = ref.ravel()
+        self._force[:] = 0.0 if force_w is None else force_w
         plan = guess.ravel().copy()
         cost0 = self._ocp.state_cost0(x0, ref)
         stats = {"qp_iterations": 0.0, "qp_exitflag": 0.0, "ls_backtracks": 0.0}

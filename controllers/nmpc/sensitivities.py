@@ -28,7 +28,8 @@ def residual_jacobian_function(
         with_jacobian: False gives ``nmpc_rti_r(x0, U, ref) -> (r[, c])``, for the line search.
 
     Returns:
-        Function with inputs x0 (12), U (4 x Nc), ref (9 x N+1) and outputs r (m) and J
+        Function with inputs x0 (12), U (4 x Nc), ref (9 x N+1) (and d (3), the force
+        disturbance, with ``ocp.offset_free``) and outputs r (m) and J
         (m x 4 Nc, dense), where m = 9 (N - 1), plus 9 if the terminal weight is positive.
         With state bounds (``ocp.bounded_states``) also c, the bounded components of x_1..x_N
         stacked step by step (``ocp.bound_rows``), and ``Jc^T`` (4 Nc x rows, dense): CasADi's
@@ -39,17 +40,19 @@ def residual_jacobian_function(
     x0 = ca.MX.sym("x0", NX)
     u = ca.MX.sym("U", NU, nc)
     ref = ca.MX.sym("ref", NREF, n + 1)
+    # Offset-free: the force disturbance is one more input, held over the horizon.
+    force = [ca.MX.sym("d", 3)] if ocp.offset_free else []
     xk, sens = x0, ca.MX(NX, NU * nc)
     idx = list(ocp.bounded_states)
     res, jac, con, con_jac = [], [], [], []
     for k in range(n):
         j = ocp.block_of_stage(k)
         if with_jacobian:
-            xk, a, b = step(xk, u[:, j])
+            xk, a, b = step(xk, u[:, j], *force)
             placed = ca.horzcat(ca.MX(NX, NU * j), b, ca.MX(NX, NU * (nc - 1 - j)))
             sens = ca.mtimes(a, sens) + placed
         else:
-            xk = step(xk, u[:, j])
+            xk = step(xk, u[:, j], *force)
         w = np.sqrt(ocp.stage_weight(k + 1)) * ocp.sqrt_q
         if w.any():
             w = ca.DM(w)
@@ -60,7 +63,7 @@ def residual_jacobian_function(
             con.append(xk[idx])
             if with_jacobian:
                 con_jac.append(sens[idx, :])
-    return _function(with_jacobian, [x0, u, ref], res, jac, con, con_jac)
+    return _function(with_jacobian, [x0, u, ref, *force], res, jac, con, con_jac)
 
 
 def _function(with_jacobian: bool, inputs: list[ca.MX], *parts: list[ca.MX]) -> ca.Function:
@@ -77,7 +80,8 @@ def _function(with_jacobian: bool, inputs: list[ca.MX], *parts: list[ca.MX]) -> 
             outputs.append(ca.densify(con_jac.T))
             out_names.append("Jc_T")
     name = "nmpc_rti" if with_jacobian else "nmpc_rti_r"
-    return ca.Function(name, inputs, outputs, ["x0", "U", "ref"], out_names)
+    in_names = ["x0", "U", "ref", "d"][: len(inputs)]
+    return ca.Function(name, inputs, outputs, in_names, out_names)
 
 
 class BoundFunction:

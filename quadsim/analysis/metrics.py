@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import SolverStatus
+from quadsim.analysis.estimation import EstimationMetrics, estimation_metrics
 from quadsim.log import Log
 
 AXES = ("x", "y", "z")
@@ -114,6 +115,7 @@ class RunMetrics:
     solver_failures: int
     solver_not_converged: int
     duration_s: float
+    estimation: EstimationMetrics | None = None
 
 
 def position_error(log: Log) -> np.ndarray:
@@ -128,6 +130,7 @@ def compute_metrics(
     band_fraction: float = 0.02,
     band_min_m: float = 0.01,
     steady_state_window_s: float = 10.0,
+    true_force_w: np.ndarray | None = None,
 ) -> RunMetrics:
     """All metrics of one run.
 
@@ -137,6 +140,8 @@ def compute_metrics(
         band_fraction: Settling band as a fraction of the axis' peak error.
         band_min_m: Smallest settling band, m.
         steady_state_window_s: Window at the end of the run for the steady-state error, s.
+        true_force_w: The true force disturbance per step when it is defined (N, 3), for the
+            estimation metrics (``quadsim.analysis.estimation``).
     """
     t, e = log.t_s, position_error(log)
     if log.n < 2:
@@ -168,7 +173,15 @@ def compute_metrics(
         solver_failures=int(np.sum(log.solver_status == SolverStatus.FAILED)),
         solver_not_converged=int(np.sum(log.solver_status == SolverStatus.NOT_CONVERGED)),
         duration_s=float(t[-1] - t[0]),
+        estimation=_estimation(log, true_force_w),
     )
+
+
+def _estimation(log: Log, true_force_w: np.ndarray | None) -> EstimationMetrics | None:
+    """Only for runs flown on an estimator (its call times are logged)."""
+    if log.estimator_ms is None or not np.isfinite(log.estimator_ms).any():
+        return None
+    return estimation_metrics(log, percentiles_ms(log.estimator_ms), true_force_w)
 
 
 def _rows(e: np.ndarray) -> np.ndarray:

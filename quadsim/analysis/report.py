@@ -69,6 +69,28 @@ def error_table(doc: Mapping[str, Any], extra: Sequence[ExtraColumn] = ()) -> st
     return _table(["Metric", *[c for c, _ in cols]], rows)
 
 
+def estimation_table(doc: Mapping[str, Any]) -> str | None:
+    """Estimate-minus-truth RMSEs per controller (None when no run used an estimator)."""
+    cols = [(n, e["metrics"].get("estimation")) for n, e in doc["controllers"].items()]
+    cols = [(n, est) for n, est in cols if est]
+    if not cols:
+        return None
+    rows = [
+        [label, *[_fmt(est.get(key)) for _, est in cols]]
+        for key, label in (
+            ("pos_rmse_m", "Position RMSE (m)"),
+            ("vel_rmse_m_s", "Velocity RMSE (m/s)"),
+            ("att_rmse_rad", "Attitude RMSE (rad)"),
+            ("omega_rmse_rad_s", "Body-rate RMSE (rad/s)"),
+            ("force_rmse_n", "Force RMSE (N)"),
+        )
+    ]
+    rows.append(
+        ["Estimator ms (median)", *[_fmt(est["estimator_ms"]["median"]) for _, est in cols]]
+    )
+    return _table(["Estimate", *[n for n, _ in cols]], rows)
+
+
 def status_lines(doc: Mapping[str, Any]) -> list[str]:
     """One line per controller: status, divergence, solver figures, wall time."""
     lines = []
@@ -113,6 +135,15 @@ def render(
         "Integral errors (Table VI style)",
         error_table(doc, extra),
         "",
+    ]
+    estimation = estimation_table(doc)
+    if estimation:
+        parts += [
+            "Estimation errors (estimate handed to the controllers minus truth)",
+            estimation,
+            "",
+        ]
+    parts += [
         *status_lines(doc),
     ]
     if footnote:

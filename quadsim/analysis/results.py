@@ -20,6 +20,9 @@ from quadsim.analysis.run import RunResult
 from quadsim.log import REF_COLUMNS, ROTOR_COLUMNS, STATE_COLUMNS, WRENCH_COLUMNS
 from quadsim.scenario.loading import Scenario
 
+# Added after the original columns (never in between): the state handed to the controller
+# (the estimate under ``estimator: ekf``, truth plus noise otherwise) and the force estimate.
+ESTIMATE_COLUMNS = tuple(f"{c}_est" for c in STATE_COLUMNS) + ("fx_est", "fy_est", "fz_est")
 CSV_COLUMNS = (
     ("t",)
     + STATE_COLUMNS
@@ -27,6 +30,7 @@ CSV_COLUMNS = (
     + WRENCH_COLUMNS
     + ROTOR_COLUMNS
     + ("saturated", "solve_ms", "solver_status", "solver_iterations")
+    + ESTIMATE_COLUMNS
 )
 
 
@@ -54,6 +58,8 @@ def run_entry(result: RunResult) -> dict[str, Any]:
         "controller_ms": m.solve_ms,
         "wall_s": result.wall_s,
     }
+    if m.estimation is not None:
+        entry["metrics"]["estimation"] = asdict(m.estimation)
     if np.any(result.log.solver_status >= 0):
         entry["solver"] = {
             "solve_ms": m.solve_ms,
@@ -101,6 +107,10 @@ def write_csv(result: RunResult, path: Path) -> None:
             log.solve_ms,
             log.solver_status,
             log.solver_iterations,
+            log.x_measured,
+            log.force_estimated_w
+            if log.force_estimated_w is not None
+            else np.full((log.n, 3), np.nan),
         ]
     )
     path.parent.mkdir(parents=True, exist_ok=True)

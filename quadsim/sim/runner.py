@@ -11,11 +11,15 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from controllers.estimation.ekf import EKF
 from controllers.estimation.protocol import Estimator
+from quadsim.analysis.estimation import missing_force_w
 from quadsim.analysis.metrics import compute_metrics
 from quadsim.analysis.run import RunResult
 from quadsim.errors import ScenarioError
+from quadsim.log import Log
 from quadsim.plants.base import Plant, PlantOptions
 from quadsim.scenario.loading import ControllerSpec, EstimatorKind, PlantKind, Scenario
 from quadsim.scenario.plugins import CONTROLLERS
@@ -110,9 +114,20 @@ def run_scenario(
             band_fraction=scenario.metrics.settling_band_fraction,
             band_min_m=scenario.metrics.settling_band_min_m,
             steady_state_window_s=scenario.metrics.steady_state_window_s,
+            true_force_w=_true_force(scenario, log),
         )
         results.append(RunResult(spec, log, metrics, wall))
     return results
+
+
+def _true_force(scenario: Scenario, log: Log) -> np.ndarray | None:
+    """The true force disturbance when the plant differs from the model by forces alone."""
+    plant = scenario.plant
+    if scenario.estimator.kind is EstimatorKind.TRUTH:
+        return None
+    if plant.mass_scale != 1.0 or plant.motor_time_constant_s > 0.0:
+        return None
+    return missing_force_w(log, scenario.plant_options().true_drag, plant.drag)
 
 
 def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:
