@@ -38,3 +38,8 @@ controllers:
     kind: pd
     paper: pd                  # Table I gains: the paper's "optimized PD"
     gains: gains/pd_table1_helical.yaml
+  - name: nmpc_offset_free_lag   # offset-free and actuator-aware (nominal 30 ms lag, 4 thrust states)
+    kind: nmpc
+    config:
+      offset_free: true
+      actuator_time_constant_s: 0.03

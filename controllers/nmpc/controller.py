@@ -44,6 +44,9 @@ class NMPC:
         self._solver = SolverClass(self.ocp, self.params, self.drag, self.config)
         self.build_time_s = time.perf_counter() - t0
         self._offsets = self.config.ts_s * np.arange(self.ocp.horizon + 1)
+        tau = self.config.actuator_time_constant_s
+        # Exact discretisation of the nominal lag over one period, for the thrust states.
+        self._lag_gain = 1.0 - np.exp(-self.config.ts_s / tau) if tau > 0.0 else 0.0
         self._injected = frozenset(self.config.inject_failures_at)
         self.reset(State.zero())
 
@@ -61,6 +64,7 @@ class NMPC:
         """Clear the warm start and the counters; the next call starts cold."""
         del x0  # the OCP takes the measured state at every call
         self._plan: np.ndarray | None = None
+        self._applied = self.params.hover_wrench.copy()  # thrust states: the plant starts at hover
         self._solver.reset()
         self.calls = 0
         self.failures = 0
@@ -75,6 +79,8 @@ class NMPC:
         force disturbance; zero when ``x`` carries none).
         """
         x0 = x.to_vector()
+        if self._lag_gain:
+            x0 = np.concatenate([x0, self._applied])
         samples = ref.sample(t_s + self._offsets)
         ref_rows = reference_matrix(samples.pos_w, samples.vel_w, samples.yaw_rad, float(x0[8]))
         cold = self._plan is None
@@ -101,6 +107,9 @@ class NMPC:
         solve_s = time.perf_counter() - t0
         plan, fell_back = self._accept(result, guess)
         self._plan = plan
+        if self._lag_gain:
+            # What the lagging rotors will have reached when the next call comes (nominal model).
+            self._applied = self._applied + self._lag_gain * (plan[0] - self._applied)
         self.calls += 1
         info = {
             "iterations": float(result.iterations),

@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 from controllers.base import SolverStatus
-from controllers.model import NU, NX
+from controllers.model import NU
 from controllers.nmpc.problem import NREF, SolveResult, TrackingOCP, casadi_step
 from controllers.params import DragParams, QuadParams
 
@@ -39,11 +39,12 @@ def _nlp(ocp: TrackingOCP, step: ca.Function) -> dict[str, ca.SX]:
     """Multiple-shooting NLP; with state bounds, L1 slacks ``s >= 0`` and ``|c_k| - s <= b``."""
     n, nc = ocp.horizon, ocp.control_horizon
     u = ca.SX.sym("U", NU, nc)
-    x = ca.SX.sym("X", NX, n)
+    nx = ocp.nx
+    x = ca.SX.sym("X", nx, n)
     nd = 3 if ocp.offset_free else 0
-    p = ca.SX.sym("p", NX + NREF * (n + 1) + nd)
-    x0, ref = p[:NX], ca.reshape(p[NX : NX + NREF * (n + 1)], NREF, n + 1)
-    force = [p[NX + NREF * (n + 1) :]] if nd else []
+    p = ca.SX.sym("p", nx + NREF * (n + 1) + nd)
+    x0, ref = p[:nx], ca.reshape(p[nx : nx + NREF * (n + 1)], NREF, n + 1)
+    force = [p[nx + NREF * (n + 1) :]] if nd else []
     cost = ca.SX(0)
     defects = []
     prev = x0
@@ -106,17 +107,18 @@ class IpoptSolver:
         nc, n = ocp.control_horizon, ocp.horizon
         self._nu_vars = NU * nc
         nb = ocp.bound_rows
-        self._nx_vars = NX * n
-        self._lbx = np.concatenate([np.tile(ocp.u_min, nc), np.full(NX * n, -np.inf), np.zeros(nb)])
-        self._ubx = np.concatenate([np.tile(ocp.u_max, nc), np.full(NX * n + nb, np.inf)])
+        nx = ocp.nx
+        self._nx_vars = nx * n
+        self._lbx = np.concatenate([np.tile(ocp.u_min, nc), np.full(nx * n, -np.inf), np.zeros(nb)])
+        self._ubx = np.concatenate([np.tile(ocp.u_max, nc), np.full(nx * n + nb, np.inf)])
         self._nr = 0 if ocp.rotor_map is None else self._nu_vars
         self._g_bounds: dict[str, float | np.ndarray] = {"lbg": 0, "ubg": 0}
         if nb or self._nr:
             limits = ocp.bound_limits()
             self._g_bounds = {
-                "lbg": np.concatenate([np.zeros(NX * n + self._nr), np.full(nb, -np.inf), -limits]),
+                "lbg": np.concatenate([np.zeros(nx * n + self._nr), np.full(nb, -np.inf), -limits]),
                 "ubg": np.concatenate(
-                    [np.zeros(NX * n), np.full(self._nr, ocp.rotor_thrust_max), limits]
+                    [np.zeros(nx * n), np.full(self._nr, ocp.rotor_thrust_max), limits]
                     + [np.full(nb, np.inf)]
                 ),
             }
@@ -185,17 +187,17 @@ class IpoptSolver:
         if mem is None:
             start = [guess.ravel(), self._simulate(x0, guess)]
             if self._ocp.bound_rows:
-                xs = start[1].reshape(-1, NX)[:, list(self._ocp.bounded_states)].ravel()
+                xs = start[1].reshape(-1, self._ocp.nx)[:, list(self._ocp.bounded_states)].ravel()
                 start.append(np.maximum(np.abs(xs) - self._ocp.bound_limits(), 0.0))
             return {"x0": np.concatenate(start)}
         nuv, nxv = self._nu_vars, self._nx_vars
         nbs = len(self._ocp.bounded_states)
-        xs = mem["x"][nuv : nuv + nxv].reshape(-1, NX)
+        xs = mem["x"][nuv : nuv + nxv].reshape(-1, self._ocp.nx)
         x_last = np.asarray(self._step(xs[-1], guess[-1], *self._force)[0]).ravel()
         x_shift = np.concatenate([xs[1:].ravel(), x_last])
         lam_u = mem["lam_x"][:nuv].reshape(-1, NU)
         lam_x = [lam_u[1:].ravel(), lam_u[-1], np.zeros(nxv)]
-        lam_g = [_shift(mem["lam_g"][:nxv], NX)]
+        lam_g = [_shift(mem["lam_g"][:nxv], self._ocp.nx)]
         if self._nr:
             lam_g.append(_shift(mem["lam_g"][nxv : nxv + self._nr], NU))
         primal = [guess.ravel(), x_shift]

@@ -52,6 +52,8 @@ class TrackingOCP:
             are limited to what the rotors can produce; None otherwise.
         rotor_thrust_max: Largest thrust of one rotor, N.
         offset_free: The prediction takes a world-frame force disturbance (3,) as a parameter.
+        actuator_time_constant_s: First-order lag of the applied wrench behind the command in
+            the prediction (thrust states added to the state); 0: instant, as in the paper.
     """
 
     horizon: int
@@ -70,6 +72,12 @@ class TrackingOCP:
     rotor_map: np.ndarray | None = None
     rotor_thrust_max: float = 0.0
     offset_free: bool = False
+    actuator_time_constant_s: float = 0.0
+
+    @property
+    def nx(self) -> int:
+        """Prediction state size: the 12 of eq. (1)-(2), plus 4 applied-wrench states."""
+        return NX + (NU if self.actuator_time_constant_s > 0.0 else 0)
 
     @classmethod
     def from_config(cls, config: NMPCConfig, params: QuadParams) -> TrackingOCP:
@@ -103,6 +111,7 @@ class TrackingOCP:
             rotor_map=np.linalg.inv(params.mixer) if config.rotor_thrust_limits else None,
             rotor_thrust_max=params.rotor_thrust_max_n,
             offset_free=config.offset_free,
+            actuator_time_constant_s=config.actuator_time_constant_s,
         )
 
     def block_of_stage(self, k: int) -> int:
@@ -157,12 +166,20 @@ def casadi_step(
     ``with_jacobians=False`` gives ``step(x, u[, d]) -> x_next`` alone (cost evaluations).
     With ``ocp.offset_free`` the third input ``d`` is the world-frame force disturbance, N.
     """
-    x = ca.SX.sym("x", NX)
+    x = ca.SX.sym("x", ocp.nx)
     u = ca.SX.sym("u", NU)
     d = ca.SX.sym("d", 3) if ocp.offset_free else None
-    x_next = rk4_step(
-        lambda xx, uu: dynamics(xx, uu, params=params, drag=drag, force_w=d), x, u, ocp.ts_s
-    )
+    tau = ocp.actuator_time_constant_s
+
+    def f(xx: ca.SX, uu: ca.SX) -> ca.SX:
+        if tau <= 0.0:
+            return dynamics(xx, uu, params=params, drag=drag, force_w=d)
+        # Thrust states: the body feels the lagged wrench w, which follows the command u.
+        w = xx[NX:]
+        rigid = dynamics(xx[:NX], w, params=params, drag=drag, force_w=d)
+        return ca.vertcat(rigid, (uu - w) / tau)
+
+    x_next = rk4_step(f, x, u, ocp.ts_s)
     inputs, names = ([x, u, d], ["x", "u", "d"]) if ocp.offset_free else ([x, u], ["x", "u"])
     if not with_jacobians:
         return ca.Function("nmpc_step_x", inputs, [x_next], names, ["x_next"])

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from controllers.base import SolverStatus
-from controllers.model import NU, NX
+from controllers.model import NU
 from controllers.nmpc.codegen import compiled
 from controllers.nmpc.problem import NREF, SolveResult, TrackingOCP, casadi_step
 from controllers.nmpc.qp import ScreenedQP
@@ -80,7 +80,7 @@ class RTISolver:
         if nr:
             self._a[:nr] = np.kron(np.eye(nc), ocp.rotor_map)
         self._jc = self._a[nr:]
-        self._x0, self._u = np.zeros(NX), np.zeros(nv)
+        self._x0, self._u = np.zeros(ocp.nx), np.zeros(nv)
         self._ref = np.zeros(NREF * (ocp.horizon + 1))
         self._force = np.zeros(3)
         args = (self._x0, self._u, self._ref) + ((self._force,) if ocp.offset_free else ())
@@ -120,7 +120,7 @@ class RTISolver:
         """Run the Gauss-Newton iterations from ``guess``.
 
         Args:
-            x0: Measured state, (12,).
+            x0: Measured state, (12,), plus the applied wrench (4,) when actuator-aware.
             ref: Horizon reference rows, (N+1, 9) (``reference_matrix``).
             guess: Warm start, input blocks (Nc, 4).
             cold: No previous plan (``guess`` is hover): iterate up to

@@ -13,7 +13,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from controllers.model import NU, NX
+from controllers.model import NU
 from controllers.nmpc.problem import NREF, TrackingOCP
 
 
@@ -28,8 +28,9 @@ def residual_jacobian_function(
         with_jacobian: False gives ``nmpc_rti_r(x0, U, ref) -> (r[, c])``, for the line search.
 
     Returns:
-        Function with inputs x0 (12), U (4 x Nc), ref (9 x N+1) (and d (3), the force
-        disturbance, with ``ocp.offset_free``) and outputs r (m) and J
+        Function with inputs x0 (``ocp.nx``: 12, or 16 with thrust states), U (4 x Nc), ref
+        (9 x N+1) (and d (3), the force disturbance, with ``ocp.offset_free``) and outputs
+        r (m) and J
         (m x 4 Nc, dense), where m = 9 (N - 1), plus 9 if the terminal weight is positive.
         With state bounds (``ocp.bounded_states``) also c, the bounded components of x_1..x_N
         stacked step by step (``ocp.bound_rows``), and ``Jc^T`` (4 Nc x rows, dense): CasADi's
@@ -37,19 +38,20 @@ def residual_jacobian_function(
         Without bounds the function is the unconstrained one, bit for bit.
     """
     n, nc = ocp.horizon, ocp.control_horizon
-    x0 = ca.MX.sym("x0", NX)
+    nx = ocp.nx
+    x0 = ca.MX.sym("x0", nx)
     u = ca.MX.sym("U", NU, nc)
     ref = ca.MX.sym("ref", NREF, n + 1)
     # Offset-free: the force disturbance is one more input, held over the horizon.
     force = [ca.MX.sym("d", 3)] if ocp.offset_free else []
-    xk, sens = x0, ca.MX(NX, NU * nc)
+    xk, sens = x0, ca.MX(nx, NU * nc)
     idx = list(ocp.bounded_states)
     res, jac, con, con_jac = [], [], [], []
     for k in range(n):
         j = ocp.block_of_stage(k)
         if with_jacobian:
             xk, a, b = step(xk, u[:, j], *force)
-            placed = ca.horzcat(ca.MX(NX, NU * j), b, ca.MX(NX, NU * (nc - 1 - j)))
+            placed = ca.horzcat(ca.MX(nx, NU * j), b, ca.MX(nx, NU * (nc - 1 - j)))
             sens = ca.mtimes(a, sens) + placed
         else:
             xk = step(xk, u[:, j], *force)

@@ -1,0 +1,27 @@
+name: helical_motor_lag
+description: The paper's helix on MuJoCo with 30 ms motor lag; the paper's NMPC (instant thrust in its prediction), the actuator-aware NMPC (first-order rotor lag in its prediction) and the Table I PD.
+duration_s: 80.0
+control_period_s: 0.01
+paper: helical                 # the paper's values are shown for reference only: it had no lag
+reference:
+  kind: helix
+  radius_m: 3.0
+  angular_rate_rad_s: 0.01
+  climb_rate_m_s: 0.5
+plant:
+  kind: mujoco
+  dt_s: 0.001
+  motor_time_constant_s: 0.03
+  seed: 0
+controllers:
+  - name: nmpc
+    kind: nmpc
+    paper: nmpc
+  - name: nmpc_actuator_aware    # same weights; 4 thrust states with the nominal 30 ms lag
+    kind: nmpc
+    config:
+      actuator_time_constant_s: 0.03
+  - name: pd
+    kind: pd
+    paper: pd                  # Table I gains
+    gains: gains/pd_table1_helical.yaml
