@@ -31,6 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="re-run tune-pd for both trajectories first and fly those gains",
     )
     p.add_argument("--no-mismatch", action="store_true", help="skip the wind-and-mismatch scenario")
+    p.add_argument(
+        "--no-observer", action="store_true", help='skip the "With the observer" (EKF) runs'
+    )
     p.add_argument("--no-record", action="store_true", help="skip the rerun recordings")
     p.add_argument(
         "--set",
@@ -59,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
         plants=plants,
         tuned_gain_files=tuned,
         include_mismatch=not args.no_mismatch,
+        include_observer=not args.no_observer,
         overrides=args.set,
         progress_factory=lambda label: terminal_progress(label, enabled=not args.quiet),
     )
@@ -72,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     diverged = [
         f"{r.study}/{r.plant}/{n}"
         for r in study.runs
-        if r.study != "wind_mismatch"
+        if not r.study.startswith("wind_mismatch")  # both mismatch scenarios: findings, not CI
         for n, e in r.doc["controllers"].items()
         if e["status"] != "ok"
     ]

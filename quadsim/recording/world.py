@@ -36,6 +36,8 @@ def world_paths(name: str) -> dict[str, str]:
         "rotors": f"{base}/body/rotors",
         "thrust": f"{base}/body/thrust",
         "horizon": f"{base}/horizon",
+        "estimate": f"{base}/estimate",
+        "estimate_path": f"{base}/estimate_path",
     }
 
 
@@ -92,6 +94,38 @@ def log_vehicle(
         columns=rr.Arrows3D.columns(vectors=vectors).partition(np.full(len(x), 4)),
     )
     return [paths[k] for k in ("path", "body", "airframe", "rotors", "thrust")]
+
+
+def log_estimate(rec: rr.RecordingStream, log: Log, name: str, colour: Rgb) -> list[str]:
+    """The estimated pose beside the true one (runs flown on an estimator only).
+
+    A darker hull box moving with the estimate and the estimated path; the difference from the
+    true body is the estimation error (millimetres with the default tracker, so zoom in).
+    """
+    if log.estimator_ms is None or not np.isfinite(log.estimator_ms).any():
+        return []
+    paths = world_paths(name)
+    keep = np.isfinite(log.x_measured).all(axis=1)
+    x = log.x_measured[keep]
+    shade = darker(colour)
+    rec.log(
+        paths["estimate_path"],
+        rr.LineStrips3D([x[:, 0:3]], radii=0.004, colors=[shade], labels=[f"{name} estimate"]),
+        static=True,
+    )
+    rec.send_columns(
+        paths["estimate"],
+        indexes=[rr.TimeColumn(TIMELINE, duration=log.t_s[keep])],
+        columns=rr.Transform3D.columns(
+            translation=x[:, 0:3], quaternion=euler_zyx_to_quat_xyzw(x[:, 6:9])
+        ),
+    )
+    rec.log(
+        f"{paths['estimate']}/hull",
+        rr.Boxes3D(half_sizes=[[0.06, 0.06, 0.025]], colors=[shade], fill_mode="MajorWireframe"),
+        static=True,
+    )
+    return [paths["estimate"], paths["estimate_path"]]
 
 
 def _log_airframe(

@@ -28,6 +28,7 @@ from quadsim.recording.series import (
 )
 from quadsim.recording.viewer import open_viewer
 from quadsim.recording.world import (
+    log_estimate,
     log_horizons,
     log_reference_path,
     log_vehicle,
@@ -151,6 +152,7 @@ def _log_everything(
     )
     for log, name in zip(logs, names, strict=True):
         entities += log_vehicle(rec, log, name, colours[name], params)
+        entities += log_estimate(rec, log, name, colours[name])
         entities += log_controller_series(rec, log, name, colours[name])
         pred = (predictions or {}).get(log.controller)
         if horizon_stride is not None and pred is not None:

@@ -16,6 +16,7 @@ import numpy as np
 
 from quadsim.analysis.report import AXIS_METRICS
 from quadsim.studies.paper.claims import reduction_cases, same_nmpc_config, summarise
+from quadsim.studies.paper.observer import observer_section
 from quadsim.studies.paper.published import paper_values
 from quadsim.studies.paper.study import PLANTS, STUDIES, PaperStudy
 
@@ -303,6 +304,11 @@ def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
         "",
         mismatch_section(study),
         "",
+    ]
+    observer = observer_section(study)
+    if observer:
+        parts += ["## With the observer", "", observer, ""]
+    parts += [
         "## Figures",
         "",
     ]

@@ -18,6 +18,7 @@ from quadsim.analysis.run import RunResult
 from quadsim.scenario.loading import Scenario, load_scenario
 from quadsim.sim.loop import ProgressFn
 from quadsim.sim.runner import run_scenario
+from quadsim.studies.paper.observer import observer_jobs
 
 STUDIES = ("helical", "lissajous")
 TRAJECTORY_OF = {"helical": "helix", "lissajous": "lissajous"}
@@ -81,6 +82,7 @@ def run_paper_study(
     plants: Sequence[str] = PLANTS,
     tuned_gain_files: dict[str, Path] | None = None,
     include_mismatch: bool = True,
+    include_observer: bool = True,
     overrides: Sequence[str] = (),
     progress_factory: Callable[[str], ProgressFn | None] | None = None,
 ) -> PaperStudy:
@@ -90,16 +92,19 @@ def run_paper_study(
         plants: Which plants to fly the two paper trajectories on.
         tuned_gain_files: Per study, a gain file replacing the shipped ``pd_tuned`` gains.
         include_mismatch: Also fly the wind-and-mismatch scenario on MuJoCo.
+        include_observer: Also fly the runs of "With the observer" (``observer.py``).
         overrides: Extra ``--set`` overrides applied to every scenario (e.g. a shorter duration).
         progress_factory: Per controller progress callbacks.
     """
     started = time.perf_counter()
     study = PaperStudy(tuned_gain_files=dict(tuned_gain_files or {}))
-    jobs = [(s, p, s) for s in STUDIES for p in plants]
+    jobs = [(s, p, s, ()) for s in STUDIES for p in plants]
     if include_mismatch:
-        jobs.append(("wind_mismatch", "mujoco", MISMATCH_SCENARIO))
-    for name, plant, scenario_name in jobs:
-        sets = [f"plant.kind={plant}", *overrides]
+        jobs.append(("wind_mismatch", "mujoco", MISMATCH_SCENARIO, ()))
+    if include_observer:
+        jobs += observer_jobs(STUDIES, plants, include_mismatch)
+    for name, plant, scenario_name, extra in jobs:
+        sets = [f"plant.kind={plant}", *extra, *overrides]
         gains = study.tuned_gain_files.get(name)
         if gains is not None:
             sets.append(f"controllers.pd_tuned.gains={gains.resolve()}")
