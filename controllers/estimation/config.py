@@ -32,6 +32,9 @@ class EKFConfig:
         initial_euler_std: Initial attitude uncertainty, rad.
         initial_omega_std: Initial body-rate uncertainty, rad/s.
         initial_force_std: Initial force uncertainty, N.
+        motor_time_constant_s: Nominal first-order lag between the commanded and the applied
+            wrench that the filter's prediction and accelerometer model assume, s; 0: the
+            commanded wrench acts at once (a lag then shows up in the force estimate).
         compensate_latency: Compare a late tracker sample with the state extrapolated back to
             its timestamp (first order) instead of with the current state.
         compile: Compile the filter's CasADi functions to C (cached like the NMPC's).
@@ -53,6 +56,7 @@ class EKFConfig:
     initial_euler_std: float = 0.05
     initial_omega_std: float = 0.1
     initial_force_std: float = 2.0
+    motor_time_constant_s: float = 0.0
     compensate_latency: bool = True
     compile: bool = True
     cache_dir: str | None = None
@@ -60,5 +64,8 @@ class EKFConfig:
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
             value = getattr(self, name)
-            if isinstance(value, float) and not value > 0.0:
+            if name == "motor_time_constant_s":
+                if value < 0.0:
+                    raise ValueError(f"{name} must be >= 0, got {value}")
+            elif isinstance(value, float) and not value > 0.0:
                 raise ValueError(f"{name} must be > 0, got {value}")

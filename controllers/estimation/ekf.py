@@ -104,6 +104,7 @@ class EKF:
             SensorKind.TRACKER_QUAT: np.full(3, cfg.tracker_att_std**2),
         }
         self._eye = np.eye(self.nz)
+        self._tau = cfg.motor_time_constant_s
         self._h_gyro = np.zeros((3, self.nz))
         self._h_gyro[:, 9:12] = np.eye(3)
         self.reset(State.zero())
@@ -118,6 +119,9 @@ class EKF:
         self.P = np.diag(np.square(std))
         self.t_s = t_s
         self.updates = 0
+        self._command = self.params.hover_wrench.copy()
+        self._applied = self.params.hover_wrench.copy()  # the vehicle starts at hover thrust
+        self._u[:] = self._applied
 
     def update(self, t_s: float, samples: list[SensorSample], wrench: np.ndarray | None) -> State:
         """Fuse ``samples`` (time order) taken while ``wrench`` was held; predict to ``t_s``.
@@ -131,7 +135,9 @@ class EKF:
         Returns:
             The estimate at ``t_s``; ``force_w`` is the disturbance estimate when estimated.
         """
-        self._u[:] = self.params.hover_wrench if wrench is None else wrench
+        self._command = self.params.hover_wrench if wrench is None else np.asarray(wrench)
+        if self._tau <= 0.0:
+            self._u[:] = self._command
         i = 0
         while i < len(samples):
             # Samples taken at the same instant (gyro and accelerometer) form one update.
@@ -156,12 +162,21 @@ class EKF:
         if dt <= 1e-12:
             return
         self._z[:], self._dt[0] = self.z, dt
+        if self._tau > 0.0:
+            # Nominal lag: hold the interval's mean applied wrench (exact for a first-order
+            # lag), then leave the applied wrench at its end for the accelerometer model.
+            decay = np.exp(-dt / self._tau)
+            gap = self._applied - self._command
+            self._u[:] = self._command + gap * self._tau / dt * (1.0 - decay)
+            self._applied = self._command + gap * decay
         fn = self._fns["predict"]
         fn.trigger()
         a = fn.out["A"].T  # CasADi's column-major (nz, nz) read row-major is A^T
         self.z = fn.out["z_next"].copy()
         self.P = a @ self.P @ a.T + np.diag(self._q_rate * dt)
         self.t_s = t_s
+        if self._tau > 0.0:
+            self._u[:] = self._applied
 
     def _correct(self, group: list[SensorSample]) -> None:
         """One Kalman update with every sample of ``group`` (same timestamp) stacked."""
