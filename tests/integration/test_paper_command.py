@@ -41,6 +41,7 @@ def test_paper_report_has_every_section_and_labels_paper_values(report_dir):
         "## Table V",
         "## The paper's claims",
         "## Model mismatch",
+        "## With the observer",
         "## Figures",
         "## Provenance",
     ):
@@ -59,6 +60,12 @@ def test_paper_results_json_holds_every_run(report_dir):
         ("lissajous", "analytic"),
         ("lissajous", "mujoco"),
         ("wind_mismatch", "mujoco"),
+        # "With the observer": Table VI's runs with the EKF, and the observer scenario
+        ("helical_ekf", "analytic"),
+        ("helical_ekf", "mujoco"),
+        ("lissajous_ekf", "analytic"),
+        ("lissajous_ekf", "mujoco"),
+        ("wind_mismatch_observer", "mujoco"),
     } == flown
     assert all("nmpc" in r["controllers"] for r in doc["runs"])
 

@@ -1,0 +1,40 @@
+"""The observer and motor-lag scenarios (80 s, MuJoCo), guarded by the thresholds in their files.
+
+Beyond the files' thresholds this states what was measured (docs/estimation.md, "Results"): with
+the EKF, offset-free plus actuator-aware NMPC beats the Table I PD on the wind-and-mismatch
+helix, offset-free action alone does not (83.35 vs 48.43: the 3 m approach under 30 ms motor lag
+decides the ISE); on the lagged helix the actuator-aware NMPC recovers the lead over the PD.
+"""
+
+import pytest
+
+from quadsim.analysis.results import check_thresholds, results_document
+from quadsim.scenario.loading import load_scenario
+from quadsim.sim.runner import run_scenario
+
+pytestmark = [pytest.mark.slow, pytest.mark.nmpc]
+
+
+@pytest.fixture(scope="module", params=("helical_wind_mismatch_observer", "helical_motor_lag"))
+def flown(request):
+    scenario = load_scenario(request.param)
+    results = run_scenario(scenario)
+    return scenario, {r.spec.name: r for r in results}, results_document(scenario, results)
+
+
+def test_scenario_meets_every_threshold_and_every_run_is_ok(flown):
+    scenario, runs, doc = flown
+    failures = check_thresholds(doc, scenario.thresholds)
+    assert not failures, f"{scenario.source}:\n" + "\n".join(failures)
+    assert {n: r.status for n, r in runs.items()} == dict.fromkeys(runs, "ok")
+
+
+def test_measured_ranking_against_the_table1_pd(flown):
+    scenario, runs, _ = flown
+    ise = {name: r.metrics.ise for name, r in runs.items()}
+    if scenario.name == "helical_motor_lag":
+        assert ise["nmpc_actuator_aware"] < ise["pd"] < ise["nmpc"]
+    else:
+        assert ise["nmpc_offset_free_lag"] < ise["pd"]
+        # The issue's target, not met (measured): offset-free action alone stays above the PD.
+        assert ise["nmpc_offset_free"] > ise["pd"]
