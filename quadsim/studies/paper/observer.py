@@ -15,14 +15,25 @@ because the two parts rank the controllers differently.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from quadsim.analysis.metrics import ise, position_error
 
-if TYPE_CHECKING:
-    from quadsim.studies.paper.study import PaperStudy
+
+class PaperStudy(Protocol):
+    """What this section reads of ``quadsim.studies.paper.study.PaperStudy``.
+
+    ``study`` imports this module, so the study is described here rather than imported.
+    """
+
+    runs: list[Any]
+
+    def find(self, study: str, plant: str) -> Any:
+        """The run of ``study`` on ``plant``, if it was flown."""
+        ...
+
 
 EKF_SETS = ("plant.sensors.enabled=true", "estimator.kind=ekf")
 OBSERVER_SCENARIO = "helical_wind_mismatch_observer"
