@@ -85,3 +85,18 @@ def test_sensors_off_reads_nothing_and_same_seed_same_samples():
     opts = PlantOptions(sensors=SensorsSpec(enabled=True), seed=4)
     a, b = _fly(AnalyticPlant(opts)), _fly(AnalyticPlant(opts))
     assert all(np.array_equal(x.value, y.value) for x, y in zip(a, b, strict=True))
+
+
+def test_model_without_the_sensors_is_a_one_line_model_error(tmp_path):
+    import re
+
+    from quadsim.errors import ModelError
+    from quadsim.paths import default_model_path
+
+    text = re.sub(r"<sensor>.*?</sensor>", "", default_model_path().read_text(), flags=re.S)
+    path = tmp_path / "no_sensors.xml"
+    path.write_text(text)
+    with MujocoPlant(PlantOptions(), model_path=path):  # sensors off: the file is fine
+        pass
+    with pytest.raises(ModelError, match="needs a sensor named 'imu_gyro'"):
+        MujocoPlant(PlantOptions(sensors=SensorsSpec(enabled=True)), model_path=path)
