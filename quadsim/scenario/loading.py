@@ -171,19 +171,7 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
             "control_period_s",
             f"must be a positive multiple of plant.dt_s ({plant.dt_s}), got {period}",
         )
-    estimator = build(EstimatorSpec, raw.get("estimator"), source=source, where="estimator")
-    if estimator.kind is EstimatorKind.EKF and not plant.sensors.enabled:
-        fail(
-            source,
-            "estimator.kind",
-            "ekf needs plant.sensors.enabled: true (the filter fuses the IMU and tracker samples)",
-        )
-    delay_s = _scalar(raw, "control_delay_s", float, source, default=0.0)
-    delay_mode = _scalar(raw, "control_delay", str, source, default="fixed")
-    if delay_s < 0.0:
-        fail(source, "control_delay_s", f"must be >= 0 (s), got {delay_s}")
-    if delay_mode not in ("fixed", "measured"):
-        fail(source, "control_delay", f"must be 'fixed' or 'measured', got {delay_mode!r}")
+    estimator, delay_s, delay_mode = _loop_options(raw, plant, source)
     thresholds = _flatten(raw.get("thresholds") or {})
     if not isinstance(thresholds, dict) or not all(
         isinstance(v, int | float) and not isinstance(v, bool) for v in thresholds.values()
@@ -213,6 +201,24 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
         control_delay_s=delay_s,
         control_delay=delay_mode,
     )
+
+
+def _loop_options(raw: dict, plant: PlantSpec, source: str) -> tuple[EstimatorSpec, float, str]:
+    """The ``estimator`` section and the compute-delay keys (docs/estimation.md)."""
+    estimator = build(EstimatorSpec, raw.get("estimator"), source=source, where="estimator")
+    if estimator.kind is EstimatorKind.EKF and not plant.sensors.enabled:
+        fail(
+            source,
+            "estimator.kind",
+            "ekf needs plant.sensors.enabled: true (the filter fuses the IMU and tracker samples)",
+        )
+    delay_s = _scalar(raw, "control_delay_s", float, source, default=0.0)
+    delay_mode = _scalar(raw, "control_delay", str, source, default="fixed")
+    if delay_s < 0.0:
+        fail(source, "control_delay_s", f"must be >= 0 (s), got {delay_s}")
+    if delay_mode not in ("fixed", "measured"):
+        fail(source, "control_delay", f"must be 'fixed' or 'measured', got {delay_mode!r}")
+    return estimator, delay_s, delay_mode
 
 
 def _scalar(raw: dict, key: str, tp: type, source: str, default: Any = ...) -> Any:
