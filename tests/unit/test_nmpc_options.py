@@ -70,3 +70,25 @@ def test_offset_free_leans_against_a_known_force():
     assert fz > params.hover_wrench[0] + 0.25
     assert tx < -0.1 and ty < -0.25
     np.testing.assert_allclose(commands[False], params.hover_wrench, atol=1e-6)
+
+
+@pytest.mark.parametrize("solver", ["rti", "ipopt"])
+def test_offset_free_actuator_aware_closed_loop_with_the_ekf(solver):
+    # The whole chain in both solver modes: EKF force estimate -> State.force_w -> the
+    # compiled problem's parameter, with thrust states, on the lagged and heavier plant.
+    from quadsim.scenario.loading import load_scenario
+    from quadsim.sim.runner import run_scenario
+
+    sets = [
+        "duration_s=0.5",
+        "plant.kind=analytic",
+        f"controllers.nmpc_offset_free_lag.config.solver={solver}",
+    ]
+    scenario = load_scenario("helical_wind_mismatch_observer", sets)
+    result = run_scenario(scenario, controllers=("nmpc_offset_free_lag",))[0]
+    assert result.status == "ok"
+    assert result.metrics.solver_failures == 0
+    force = result.log.force_estimated_w
+    # Measured: the z force estimate is -2.03 N (rti) / -2.13 N (ipopt) after 0.5 s (15 % extra
+    # weight alone: -2.34 N; the lag and the climb move it); limit: clearly negative.
+    assert force[-1, 2] < -1.0
