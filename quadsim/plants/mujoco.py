@@ -214,6 +214,9 @@ class MujocoPlant:
         self._sensor_slices = (
             _sensor_slices(self.model_path, self.model) if self._sensors.enabled else {}
         )
+        if not self._sensors.enabled:
+            # Nobody reads them: skip MuJoCo's sensor stage (no effect on the state).
+            self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SENSOR
         self._gusty = any(s > 0.0 for s in options.wind.gust_std_m_s)
         self._lagged = options.motor_time_constant_s > 0.0
         self._cmd_speeds = np.zeros(4)
