@@ -86,8 +86,9 @@ class SensorChannel:
     def __post_init__(self) -> None:
         if not self.rate_hz > 0.0:
             raise ValueError(f"rate_hz must be > 0, got {self.rate_hz}")
-        if min(self.noise_std, self.bias_walk_std) < 0.0 or self.latency_samples < 0:
-            raise ValueError("noise_std, bias_walk_std and latency_samples must be >= 0")
+        for name in ("noise_std", "bias_walk_std", "latency_samples"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
 
 
 # Defaults: Bosch BMI088 white noise (gyro 0.014 deg/s/sqrt(Hz), accel 175 ug/sqrt(Hz)) sampled
