@@ -24,10 +24,8 @@ from quadsim.errors import ScenarioError
 from quadsim.gym.spaces import OBSERVATION_SIZE, ActionKind, command_from_action, observe
 from quadsim.log import Log
 from quadsim.plants.base import Plant
-
-# The row bookkeeping of ``simulate``, shared so an episode's log has the same rows and columns.
-from quadsim.sim.loop import _Buffers, _record_command, _to_log, check_envelope
-from quadsim.sim.runner import loop_settings, scenario_plant, score
+from quadsim.sim.loop import ClosedLoop
+from quadsim.sim.runner import loop_settings, make_estimator, scenario_plant, score
 
 
 class TrackingEnv(gymnasium.Env):
@@ -85,7 +83,7 @@ class TrackingEnv(gymnasium.Env):
             -np.inf, np.inf, shape=(OBSERVATION_SIZE,), dtype=np.float32
         )
         self._plant: Plant | None = None
-        self._buf = _Buffers(self.max_steps + 1)
+        self._loop: ClosedLoop | None = None
         self._k = 0
         self._done = True
         self.log: Log | None = None
@@ -113,31 +111,35 @@ class TrackingEnv(gymnasium.Env):
         if self.initial_position_noise_m > 0.0:
             offset = self.np_random.uniform(-1.0, 1.0, 3) * self.initial_position_noise_m
             x0 = dataclasses.replace(x0, pos_w=x0.pos_w + offset)
-        self._buf = _Buffers(self.max_steps + 1)
+        # The loop of ``simulate``: the episode logs, delays, estimates and stops like a run.
+        self._loop = ClosedLoop(
+            self._plant,
+            self.scenario.reference,
+            x0,
+            self.settings,
+            estimator=make_estimator(self.scenario),
+        )
         self._k, self._done, self.log = 0, False, None
         self._plant_seed = plant_seed
-        x = self._plant.reset(x0)
-        self._buf.x[0] = x.to_vector()
         return self._observe(), {"t_s": 0.0, "plant_seed": plant_seed}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Hold ``action`` for one control period."""
-        if self._done or self._plant is None:
+        loop = self._loop
+        if self._done or loop is None:
             raise RuntimeError("call reset() before step() (the episode has ended)")
         a = np.asarray(action, dtype=float)
         cmd = command_from_action(a, self.action_kind, self.scenario.vehicle)
-        _record_command(self._buf, self._k, cmd, self._plant)
-        x = self._plant.advance(self.settings.substeps)
-        self._k += 1
-        k = self._k
-        self._buf.x[k] = x_vec = x.to_vector()
-        reason = check_envelope(x_vec, self._ref[k, 0:3], self.settings)
-        terminated = bool(reason)
-        truncated = not terminated and k == self.max_steps
-        if terminated:  # the offending state is not logged, as in simulate()
-            obs, reward, rows = observe(x, self._ref[k]), -self.divergence_penalty, k
+        loop.act(cmd)
+        self._k = k = loop.k
+        terminated = loop.observe() is None
+        x_vec = loop.x_true.to_vector()
+        truncated = not terminated and loop.last_step
+        if terminated:
+            obs, reward = observe(loop.x_true, self._ref[k]), -self.divergence_penalty
         else:
-            obs, rows = self._observe(), k + 1
+            self.measured_state = loop.observed
+            obs = observe(self.measured_state, self._ref[k])
             error = self._ref[k, 0:3] - x_vec[0:3]
             v_err = self._ref[k, 3:6] - x_vec[3:6]
             w_v, w_a = self.weights
@@ -146,9 +148,9 @@ class TrackingEnv(gymnasium.Env):
             )
         info: dict[str, Any] = {"t_s": float(self._t[k])}
         if truncated:
-            _record_command(self._buf, k, cmd, self._plant)  # the last row holds the action too
+            loop.act(cmd)  # the last row holds the action too (logged, never flown)
         if terminated or truncated:
-            info.update(self._finish(rows, reason))
+            info.update(self._finish(loop.stop_reason))
         return obs, reward, terminated, truncated, info
 
     def close(self) -> None:
@@ -156,20 +158,18 @@ class TrackingEnv(gymnasium.Env):
         self._close_plant()
 
     def _observe(self) -> np.ndarray:
-        assert self._plant is not None
-        k, buf = self._k, self._buf
-        self.measured_state = self._plant.measure()
-        buf.x_measured[k] = self.measured_state.to_vector()
-        buf.speeds_actual[k] = self._plant.rotor_speeds_rad_s()
-        buf.wind[k] = self._plant.wind_w
-        return observe(self.measured_state, self._ref[k])
+        assert self._loop is not None
+        x = self._loop.observe()
+        # A start outside the envelope (never a shipped scenario) still gives an observation.
+        self.measured_state = x if x is not None else self._loop.x_true
+        return observe(self.measured_state, self._ref[self._k])
 
-    def _finish(self, rows: int, reason: str) -> dict[str, Any]:
+    def _finish(self, reason: str) -> dict[str, Any]:
+        assert self._loop is not None
         self._done = True
         meta = {"scenario": self.scenario.name, "source": self.scenario.source}
         meta |= {"plant": self.scenario.plant.kind.value, "seed": self._plant_seed}
-        kind = self.action_kind.value
-        self.log = _to_log("agent", self._t, self._ref, self._buf, rows, kind, reason, meta)
+        self.log = self._loop.log("agent", meta)
         self._close_plant()
         return {
             "status": "diverged" if self.log.diverged else "ok",

@@ -9,7 +9,7 @@ so they are checked exactly like the file.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,8 @@ from quadsim.scenario.reading import read_yaml
 from quadsim.scenario.schema import build, coerce, fail, reject_unknown_keys
 from quadsim.scenario.sections import (
     DivergenceSpec,
+    EstimatorKind,
+    EstimatorSpec,
     InitialState,
     MetricSpec,
     PlantKind,
@@ -33,8 +35,9 @@ from quadsim.scenario.thresholds import check_thresholds, flatten_thresholds
 from quadsim.scenario.trajectories import TRAJECTORIES
 
 __all__ = [
-    "ControllerSpec", "DivergenceSpec", "InitialState", "MetricSpec", "PlantKind", "PlantSpec",
-    "Scenario", "load_scenario", "resolve_scenario_path", "scenario_from_mapping",
+    "ControllerSpec", "DivergenceSpec", "EstimatorKind", "EstimatorSpec", "InitialState",
+    "MetricSpec", "PlantKind", "PlantSpec", "Scenario", "load_scenario", "resolve_scenario_path",
+    "scenario_from_mapping",
 ]  # fmt: skip
 
 
@@ -75,6 +78,9 @@ class Scenario:
     divergence: DivergenceSpec
     thresholds: Mapping[str, float]
     paper: str | None
+    estimator: EstimatorSpec = field(default_factory=EstimatorSpec)
+    control_delay_s: float = 0.0
+    control_delay: str = "fixed"
 
     def plant_options(self) -> PlantOptions:
         """The ``PlantOptions`` this scenario's plant is built with."""
@@ -96,6 +102,11 @@ class Scenario:
         """Physics steps per control period."""
         return int(round(self.control_period_s / self.plant.dt_s))
 
+    @property
+    def control_delay_steps(self) -> int:
+        """``control_delay_s`` rounded to whole physics steps."""
+        return int(round(self.control_delay_s / self.plant.dt_s))
+
 
 # Bounds on the work one file can ask for (docs/scenarios.md, "Input rules"): 10^6 control
 # steps is 2.8 h at 10 ms (the paper flies 8000) and a ~0.5 GB log; 10^4 physics steps per control
@@ -108,9 +119,12 @@ _TOP_KEYS = (
     "description",
     "duration_s",
     "control_period_s",
+    "control_delay_s",
+    "control_delay",
     "initial_state",
     "reference",
     "plant",
+    "estimator",
     "vehicle",
     "controllers",
     "metrics",
@@ -215,6 +229,7 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
     _check_lift(vehicle, plant, source)
     _check_model(plant, base_dir, source)
     thresholds = flatten_thresholds(raw.get("thresholds"), source=source)
+    estimator, delay_s, delay_mode = _loop_options(raw, plant, source)
     controllers = _controllers(raw["controllers"], source=source, base_dir=base_dir)
     for i, spec in enumerate(controllers):
         check = getattr(CONTROLLERS[spec.kind], "check_timing", None)
@@ -237,8 +252,16 @@ def _validate(raw: dict, *, source: str, base_dir: Path) -> Scenario:
         controllers=controllers,
         metrics=build(MetricSpec, raw.get("metrics"), source=source, where="metrics"),
         divergence=build(DivergenceSpec, raw.get("divergence"), source=source, where="divergence"),
-        thresholds=check_thresholds(thresholds, solvers, source=source),
+        thresholds=check_thresholds(
+            thresholds,
+            solvers,
+            source=source,
+            has_estimator=estimator.kind is not EstimatorKind.TRUTH,
+        ),
         paper=_scalar(raw, "paper", str, source, default=None),
+        estimator=estimator,
+        control_delay_s=delay_s,
+        control_delay=delay_mode,
     )
 
 
@@ -301,6 +324,24 @@ def _check_model(plant: PlantSpec, base_dir: Path, source: str) -> None:
             load_quadrotor_model(path)
         except ModelError as exc:
             fail(source, "plant.model", f"is not a usable model: {exc}")
+
+
+def _loop_options(raw: dict, plant: PlantSpec, source: str) -> tuple[EstimatorSpec, float, str]:
+    """The ``estimator`` section and the compute-delay keys (docs/estimation.md)."""
+    estimator = build(EstimatorSpec, raw.get("estimator"), source=source, where="estimator")
+    if estimator.kind is EstimatorKind.EKF and not plant.sensors.enabled:
+        fail(
+            source,
+            "estimator.kind",
+            "ekf needs plant.sensors.enabled: true (the filter fuses the IMU and tracker samples)",
+        )
+    delay_s = _scalar(raw, "control_delay_s", float, source, default=0.0)
+    delay_mode = _scalar(raw, "control_delay", str, source, default="fixed")
+    if delay_s < 0.0:
+        fail(source, "control_delay_s", f"must be >= 0 (s), got {delay_s}")
+    if delay_mode not in ("fixed", "measured"):
+        fail(source, "control_delay", f"must be 'fixed' or 'measured', got {delay_mode!r}")
+    return estimator, delay_s, delay_mode
 
 
 def _scalar(raw: dict, key: str, tp: type, source: str, default: Any = ...) -> Any:

@@ -23,16 +23,29 @@ RUN_METRICS = (
 )  # fmt: skip
 TIMINGS = ("median", "p95", "p99", "max")
 SOLVER_METRICS = ("failures", "not_converged", "iterations_mean")
+# ``metrics.estimation`` of runs flown on an estimator (docs/metrics.md); force_rmse_n only where
+# the true disturbance is defined (no mass error, no motor lag).
+ESTIMATION_METRICS = (
+    "pos_rmse_m", "vel_rmse_m_s", "att_rmse_rad", "omega_rmse_rad_s", "force_rmse_n",
+)  # fmt: skip
 
 
-def metric_names(*, has_solver: bool) -> tuple[str, ...]:
-    """Every key a threshold may name for a controller (solver keys only for solver ones)."""
+def metric_names(*, has_solver: bool, has_estimator: bool = False) -> tuple[str, ...]:
+    """Every key a threshold may name for a controller.
+
+    Args:
+        has_solver: The controller reports ``solver.*`` (its plug-in's ``has_solver``).
+        has_estimator: The scenario flies an estimator (``estimator.kind`` other than truth).
+    """
     names = [*RUN_METRICS]
     names += [f"axes.{a}.{m}" for a in AXES for m in AXIS_METRICS]
     names += [f"controller_ms.{t}" for t in TIMINGS]
     if has_solver:
         names += [f"solver.{m}" for m in SOLVER_METRICS]
         names += [f"solver.solve_ms.{t}" for t in TIMINGS]
+    if has_estimator:
+        names += [f"estimation.{m}" for m in ESTIMATION_METRICS]
+        names += [f"estimation.estimator_ms.{t}" for t in TIMINGS]
     return tuple(names)
 
 
@@ -49,7 +62,11 @@ def flatten_thresholds(node: Any, *, source: str) -> dict[str, Any]:
 
 
 def check_thresholds(
-    thresholds: Mapping[str, Any], solvers: Mapping[str, bool], *, source: str
+    thresholds: Mapping[str, Any],
+    solvers: Mapping[str, bool],
+    *,
+    source: str,
+    has_estimator: bool = False,
 ) -> dict[str, float]:
     """Validate names and limits; return ``{"controller.metric": limit}``.
 
@@ -57,6 +74,7 @@ def check_thresholds(
         thresholds: Flattened thresholds.
         solvers: Controller name -> whether its plug-in reports solver statistics.
         source: The scenario file, for messages.
+        has_estimator: The scenario flies an estimator, so ``estimation.*`` keys exist.
 
     Raises:
         ScenarioError: Unknown controller or metric (with the closest valid name), or a limit
@@ -73,7 +91,7 @@ def check_thresholds(
                 f"must be 'CONTROLLER.METRIC' with CONTROLLER one of this scenario's; "
                 f"{_hint(owner, solvers)}",
             )
-        valid = metric_names(has_solver=solvers[owner])
+        valid = metric_names(has_solver=solvers[owner], has_estimator=has_estimator)
         if metric not in valid:
             fail(source, where, f"names no metric of controller {owner!r}; {_hint(metric, valid)}")
         if isinstance(limit, bool) or not isinstance(limit, int | float):

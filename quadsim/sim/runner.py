@@ -11,13 +11,18 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import numpy as np
+
+from controllers.estimation.ekf import EKF
+from controllers.estimation.protocol import Estimator
+from quadsim.analysis.estimation import missing_force_w
 from quadsim.analysis.metrics import RunMetrics, compute_metrics
 from quadsim.analysis.run import RunResult
 from quadsim.errors import ScenarioError
 from quadsim.log import Log
 from quadsim.plants.base import Plant
 from quadsim.plants.factory import make_plant
-from quadsim.scenario.loading import ControllerSpec, Scenario
+from quadsim.scenario.loading import ControllerSpec, EstimatorKind, Scenario
 from quadsim.sim.loop import LoopSettings, ProgressFn, simulate
 
 
@@ -29,6 +34,9 @@ def loop_settings(scenario: Scenario) -> LoopSettings:
         substeps=scenario.substeps,
         max_position_error_m=scenario.divergence.max_position_error_m,
         max_tilt_rad=scenario.divergence.max_tilt_rad,
+        control_delay_steps=scenario.control_delay_steps,
+        measured_delay=scenario.control_delay == "measured",
+        dt_s=scenario.plant.dt_s,
     )
 
 
@@ -45,6 +53,13 @@ def scenario_plant(scenario: Scenario, *, seed: int | None = None) -> Plant:
     model = scenario.plant.model
     path = None if model is None else scenario.base_dir / model  # an absolute model stays as is
     return make_plant(scenario.plant.kind, options, path)
+
+
+def make_estimator(scenario: Scenario) -> Estimator | None:
+    """A fresh estimator for one run (None for ``estimator.kind: truth``)."""
+    if scenario.estimator.kind is EstimatorKind.TRUTH:
+        return None
+    return EKF(scenario.estimator.config, scenario.vehicle, scenario.plant.drag)
 
 
 def select_controllers(scenario: Scenario, names: Sequence[str]) -> tuple[ControllerSpec, ...]:
@@ -82,6 +97,7 @@ def run_scenario(
                 scenario.reference,
                 scenario.initial_state.to_state(),
                 settings,
+                estimator=make_estimator(scenario),
                 progress=progress,
                 meta=_meta(scenario, spec),
             )
@@ -100,7 +116,18 @@ def score(scenario: Scenario, log: Log) -> RunMetrics:
         band_fraction=scenario.metrics.settling_band_fraction,
         band_min_m=scenario.metrics.settling_band_min_m,
         steady_state_window_s=scenario.metrics.steady_state_window_s,
+        true_force_w=_true_force(scenario, log),
     )
+
+
+def _true_force(scenario: Scenario, log: Log) -> np.ndarray | None:
+    """The true force disturbance when the plant differs from the model by forces alone."""
+    plant = scenario.plant
+    if scenario.estimator.kind is EstimatorKind.TRUTH:
+        return None
+    if plant.mass_scale != 1.0 or plant.motor_time_constant_s > 0.0:
+        return None
+    return missing_force_w(log, scenario.plant_options().plant_drag, plant.drag)
 
 
 def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:
@@ -110,4 +137,5 @@ def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:
         "plant": scenario.plant.kind.value,
         "seed": scenario.plant.seed,
         "controller_kind": spec.kind,
+        "estimator": scenario.estimator.kind.value,
     }

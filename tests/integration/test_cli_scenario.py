@@ -24,8 +24,17 @@ controllers:
 """
 
 
-# Thresholds of a shipped scenario missed when it flies 0.3 s instead of its full duration.
-SHORT_RUN_MISSES = {"helical": ["nmpc.rmse_m"], "lissajous": ["nmpc.rmse_m"]}
+# Thresholds of a shipped scenario missed when it flies 0.3 s instead of its full duration: RMSEs
+# average over the run, so the first 0.3 s (the initial step toward the reference; the filter
+# settling from its initial covariance) sit above the 80 s limits (measured).
+SHORT_RUN_MISSES = {
+    "helical": ["nmpc.rmse_m"],
+    "lissajous": ["nmpc.rmse_m"],
+    "helical_wind_mismatch_observer": [
+        "nmpc_offset_free.estimation.pos_rmse_m",
+        "nmpc_offset_free.estimation.vel_rmse_m_s",
+    ],
+}
 
 
 @pytest.fixture
@@ -51,8 +60,6 @@ def test_every_shipped_scenario_loads_and_runs_briefly(path, tmp_path):
         ]
     )
     doc = json.loads((tmp_path / "r.json").read_text())
-    # RMSE averages over the run, so the first 0.3 s (the initial step toward the reference) is
-    # above the 80 s limit on the two paper scenarios; every other threshold holds (measured).
     missed = sorted(line.split(" ", 1)[0] for line in doc["thresholds"]["failures"])
     assert missed == SHORT_RUN_MISSES.get(path.stem, [])
     assert code == (1 if missed else 0)

@@ -42,10 +42,14 @@ EFFECTS = {
     "motor_lag": {"motor_time_constant_s": 0.02},
     "wind": {"wind": {"mean_w": [1.0, 0.0, 0.0], "gust_std_m_s": [0.5, 0.5, 0.2]}, "seed": 3},
     "noise": {"noise": {"pos_m": 0.01, "vel_m_s": 0.02, "euler_rad": 0.005}, "seed": 4},
+    "sensors": {"sensors": {"enabled": True}, "seed": 5},
 }
+# Log arrays that are NaN by design where they do not apply (no solver, no estimator, an
+# estimator without a force state): all NaN or all finite, never a mix.
+NOT_APPLICABLE = ("solver_cost", "force_estimated_w", "estimator_ms")
 
 # Columns whose values depend on the machine's load, not on the physics.
-TIMING_FIELDS = ("solve_ms",)
+TIMING_FIELDS = ("solve_ms", "estimator_ms")
 
 CELLS = list(itertools.product(sorted(CONTROLLERS), sorted(TRAJECTORIES), list(PlantKind)))
 
@@ -84,8 +88,13 @@ def _assert_invariants(scenario, a, b) -> None:
     log = a.log
     assert a.status == "ok", f"diverged: {log.divergence_reason}"
     for name, values in _arrays(log).items():
-        if values.dtype.kind == "f" and name != "solver_cost":
-            assert np.all(np.isfinite(values)), f"{name} has non-finite entries"
+        if values.dtype.kind != "f":
+            continue
+        finite = np.isfinite(values)
+        if name in NOT_APPLICABLE:
+            assert finite.all() or np.isnan(values).all(), f"{name} mixes NaN and numbers"
+        else:
+            assert finite.all(), f"{name} has non-finite entries"
     # Deterministic: same scenario and seed, bit-identical arrays.
     for name, values in _arrays(log).items():
         other = _arrays(b.log)[name]
@@ -121,7 +130,12 @@ def _assert_metrics_recompute(scenario, result) -> None:
     assert m.duration_s == pytest.approx(DURATION_S)
     flat = {k for k in flat_metrics(run_entry(result)) if not k.startswith("config.")}
     has_solver = bool(getattr(CONTROLLERS[result.spec.kind], "has_solver", False))
-    assert flat == set(metric_names(has_solver=has_solver)) - {"diverged_at_s"}
+    has_estimator = scenario.estimator.kind.value != "truth"
+    catalogue = set(metric_names(has_solver=has_solver, has_estimator=has_estimator))
+    # force_rmse_n exists only where the true disturbance is defined (docs/metrics.md).
+    optional = {"diverged_at_s", "estimation.force_rmse_n"}
+    assert flat - optional == catalogue - optional
+    assert flat <= catalogue
 
 
 @pytest.mark.parametrize(
@@ -138,6 +152,16 @@ def test_every_controller_trajectory_plant_holds_the_invariants(
 @pytest.mark.parametrize("effect", sorted(EFFECTS))
 def test_every_plant_effect_holds_the_invariants(effect, plant, tmp_path):
     path = _scenario(tmp_path, "pd", "helix", {"kind": plant.value, **EFFECTS[effect]})
+    _assert_invariants(*_fly_twice(path))
+
+
+@pytest.mark.parametrize("plant", list(PlantKind), ids=lambda p: p.value)
+@pytest.mark.parametrize("controller", sorted(CONTROLLERS))
+def test_every_controller_holds_the_invariants_on_the_ekf(controller, plant, tmp_path):
+    path = _scenario(tmp_path, controller, "helix", {"kind": plant.value, **EFFECTS["sensors"]})
+    doc = yaml.safe_load(path.read_text())
+    doc["estimator"] = {"kind": "ekf", "config": {"estimate_force": True}}
+    path.write_text(yaml.safe_dump(doc))
     _assert_invariants(*_fly_twice(path))
 
 
