@@ -2,10 +2,10 @@
 
 Per controller call (``docs/nmpc.md``, "RTI"):
 
-1. One compiled CasADi function (``nmpc_rti_functions``) maps (x0, U, reference) to the
-   weighted state residuals ``r`` (9 per predicted step), the bounded predicted states ``c``
-   (roll/pitch, optionally body rates) and their Jacobians ``J``, ``Jc`` with respect to the
-   20 x 4 input blocks.
+1. One compiled CasADi function maps (x0, U, reference) to the weighted state residuals ``r``
+   (9 per predicted step), the bounded predicted states ``c`` (roll/pitch, optionally body
+   rates) and the step Jacobians, from which numpy propagates their Jacobians ``J``, ``Jc``
+   with respect to the 20 x 4 input blocks (``controllers.nmpc.sensitivities``).
 2. numpy condenses ``H = J^T J + diag(R count) + lm I`` and ``g = J^T r + R count (U - u_h)``;
    the input term is exact and diagonal because the input cost is quadratic.
 3. One dense 80-variable QP in the step ``d`` (daqp): input bounds ``u_min - U <= d <= u_max - U``
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import casadi as ca
 import numpy as np
 
 from controllers.base import SolverStatus
@@ -28,7 +29,12 @@ from controllers.model import NU
 from controllers.nmpc.codegen import compiled
 from controllers.nmpc.problem import NREF, SolveResult, TrackingOCP, casadi_step
 from controllers.nmpc.qp import ScreenedQP
-from controllers.nmpc.sensitivities import BoundFunction, residual_jacobian_function
+from controllers.nmpc.sensitivities import (
+    BoundFunction,
+    Sensitivities,
+    linearisation_function,
+    residual_function,
+)
 from controllers.params import DragParams, QuadParams
 
 if TYPE_CHECKING:
@@ -43,14 +49,12 @@ def _bind_functions(
     drag: DragParams,
     config: NMPCConfig,
     args: tuple[np.ndarray, ...],
-    jc: np.ndarray | None,
 ) -> tuple[BoundFunction, BoundFunction, str]:
-    """Build, compile (cached) and wire the sensitivity and residual-only functions."""
+    """Build, compile (cached) and wire the linearisation and residual-only functions."""
+    extra = [ca.MX.sym("d", 3)] if ocp.offset_free else []
     fns = [
-        residual_jacobian_function(ocp, casadi_step(ocp, params, drag)),
-        residual_jacobian_function(
-            ocp, casadi_step(ocp, params, drag, with_jacobians=False), with_jacobian=False
-        ),
+        linearisation_function(ocp, casadi_step(ocp, params, drag), extra),
+        residual_function(ocp, casadi_step(ocp, params, drag, with_jacobians=False), extra),
     ]
     bound, origins = [], []
     for fn in fns:
@@ -58,8 +62,7 @@ def _bind_functions(
         if config.compile:
             fn, origin = compiled(fn, directory=config.cache_dir)
         origins.append(origin)
-        targets = {"Jc_T": jc} if jc is not None and fn.n_out() > 2 else None
-        bound.append(BoundFunction(fn, args, targets))
+        bound.append(BoundFunction(fn, args))
     return bound[0], bound[1], "+".join(sorted(set(origins)))
 
 
@@ -75,7 +78,7 @@ class RTISolver:
         nv, nb = NU * nc, ocp.bound_rows
         nr = 0 if ocp.rotor_map is None else nv
         # daqp's A: rotor-thrust rows (constant, hard), then the state-bound rows (soft).
-        # Jc is written by the compiled function straight into its rows (no copy).
+        # Jc is written by the sensitivity propagation straight into its rows.
         self._a = np.zeros((nr + nb, nv))
         if nr:
             self._a[:nr] = np.kron(np.eye(nc), ocp.rotor_map)
@@ -84,9 +87,9 @@ class RTISolver:
         self._ref = np.zeros(NREF * (ocp.horizon + 1))
         self._force = np.zeros(3)
         args = (self._x0, self._u, self._ref) + ((self._force,) if ocp.offset_free else ())
-        self._jac, self._res, self.origin = _bind_functions(
-            ocp, params, drag, config, args, self._jc if nb else None
-        )
+        self._lin, self._res, self.origin = _bind_functions(ocp, params, drag, config, args)
+        self._sens = Sensitivities(ocp, ocp.nx, self._lin.out["G"], self._jc if nb else None)
+        self._j = self._sens.j.reshape(-1, nv)  # J, (m, 4 Nc): a view refreshed by update()
         self._h = np.zeros((nv, nv))
         self._rc = np.tile(ocp.r_diag, ocp.control_horizon) * np.repeat(ocp.block_count, NU)
         self._h_diag = self._rc + config.lm_damping
@@ -142,10 +145,11 @@ class RTISolver:
         cost, cfg = float("nan"), self._config
         for it in range(cfg.rti_cold_iterations if cold else cfg.rti_iterations):
             self._u[:] = plan
-            self._jac.trigger()
-            if not all(np.isfinite(v).all() for v in self._jac.out.values()):
+            self._lin.trigger()
+            if not all(np.isfinite(v).all() for v in self._lin.out.values()):
                 return self._failed(guess, it, stats)
-            at = self._evaluate(self._jac.out, plan, cost0)
+            self._sens.update()
+            at = self._evaluate(self._lin.out, plan, cost0)
             step, g, flag, qp_iters = self._qp(plan, inject_failure, stats)
             stats["qp_iterations"] += qp_iters
             stats["qp_exitflag"] = float(flag)
@@ -180,12 +184,12 @@ class RTISolver:
     def _qp(
         self, plan: np.ndarray, inject_failure: bool, stats: dict[str, float]
     ) -> tuple[np.ndarray, np.ndarray, int, int]:
-        r, jt = self._jac.out["r"], self._jac.out["J"]
+        r, j = self._lin.out["r"], self._j
         h = self._h
-        np.matmul(jt, jt.T, out=h)
+        np.matmul(j.T, j, out=h)
         h.flat[:: h.shape[0] + 1] += self._h_diag
         # Half the cost's gradient and Hessian: J^T r + Rc (U - u_h), J^T J + Rc.
-        g = jt @ r + self._rc * (plan - self._u_hover)
+        g = r @ j + self._rc * (plan - self._u_hover)
         lower, upper = self._u_min - plan, self._u_max - plan
         if inject_failure:
             lower, upper = upper + 1.0, lower
@@ -196,7 +200,7 @@ class RTISolver:
             np.subtract(self._rotor_max, thrust, out=row_hi[:nr])
             np.negative(thrust, out=row_lo[:nr])
         if self._nb:
-            c = self._jac.out["c"]
+            c = self._lin.out["c"]
             np.subtract(self._limits, c, out=row_hi[nr:])
             np.subtract(-self._limits, c, out=row_lo[nr:])
         step, flag, info = self._qp_solver.solve(h, g, (lower, upper), (row_lo, row_hi))
@@ -231,7 +235,7 @@ class RTISolver:
         merit_slope = slope
         if self._nb:
             # Upper bound on the L1 term's directional derivative (convex along the step).
-            lin = self._jac.out["c"] + self._jc @ step
+            lin = self._lin.out["c"] + self._jc @ step
             excess = np.maximum(np.abs(lin) - self._limits, 0.0).sum()
             merit_slope = min(slope + self._mu * (float(excess) - viol_at), 0.0)
         by_cost = slope < 0.0 and worst_at <= cfg.ls_bound_tol

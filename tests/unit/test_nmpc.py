@@ -102,10 +102,11 @@ def test_rti_jacobian_matches_finite_differences(rti):
 
     def evaluate(u: np.ndarray) -> tuple[np.ndarray, ...]:
         solver._u[:] = u.ravel()
-        solver._jac.trigger()
-        out = solver._jac.out
-        # J lands transposed; Jc lands as itself (see nmpc_rti_functions).
-        return out["r"].copy(), out["J"].T.copy(), out["c"].copy(), out["Jc_T"].copy()
+        solver._lin.trigger()
+        solver._sens.update()
+        out = solver._lin.out
+        # J and Jc as the QP reads them: (rows, 4 Nc).
+        return out["r"].copy(), solver._j.copy(), out["c"].copy(), solver._jc.copy()
 
     r, jac, c, jac_c = evaluate(plan)
     for i in (0, 7, 41, 79):  # first block, mid block, held last block
@@ -179,7 +180,11 @@ def test_unbounded_config_reproduces_the_previous_controller_exactly(unbounded):
         ctrl.reset(x)
         out = [ctrl(0.01 * k, x, Helix()) for k in range(3)][-1]
         if solver == "rti":
-            assert list(out.values) == values and out.info["cost"] == cost  # bit for bit
+            # Bit for bit until the sensitivities moved from one MX graph to numpy products
+            # (issue 15): the same arithmetic in another order, so to round-off now (measured:
+            # last digit of the thrust, 1e-14 N).
+            assert out.values == pytest.approx(values, rel=1e-12, abs=1e-12)
+            assert out.info["cost"] == pytest.approx(cost, rel=1e-12)
             assert ctrl._solver._a.shape == (0, 80)  # box QP: no general rows at all
         else:  # IPOPT: same NLP; MUMPS may reorder, so to solver tolerance
             assert out.values == pytest.approx(values, abs=1e-6)
