@@ -87,6 +87,11 @@ class AnalyticPlant:
         return np.asarray(fold(self._x, wrench, wind)).ravel()
 
     @property
+    def fault(self) -> str:
+        """Always ``""``: the analytic plant has no floor to crash into."""
+        return ""
+
+    @property
     def wind_w(self) -> np.ndarray:
         """Wind the vehicle feels during the current physics step, m/s (world frame)."""
         return self._gusts.current_w.copy()

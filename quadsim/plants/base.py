@@ -8,6 +8,7 @@ controllers see (with sensor noise when the scenario asks for it). Every plant-o
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field, fields
 from typing import Any, Protocol
 
@@ -66,6 +67,104 @@ class NoiseSpec:
         return any(v > 0.0 for v in (self.pos_m, self.vel_m_s, self.euler_rad, self.omega_rad_s))
 
 
+class MassProperties(enum.StrEnum):
+    """Where the MuJoCo plant takes the vehicle's mass properties from."""
+
+    PARAMS = "params"
+    FILE = "file"
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RotorSpec:
+    """Rotors as bodies on hinge joints, spun by a speed-loop motor (``docs/plant.md``).
+
+    The motor's time constant is ``PlantEffects.motor_time_constant_s``.
+
+    Attributes:
+        enabled: Fly four rotor bodies instead of four thrust actuators.
+        mass_kg: Mass of one rotor (taken off the frame: the totals stay the vehicle's).
+        spin_inertia_kgm2: Rotor inertia about its spin axis, kg m^2.
+        transverse_inertia_kgm2: Rotor inertia about a diameter, kg m^2.
+    """
+
+    enabled: bool = False
+    mass_kg: float = 0.016
+    spin_inertia_kgm2: float = 2.6e-5
+    transverse_inertia_kgm2: float = 1.3e-5
+
+    def __post_init__(self) -> None:
+        if self.mass_kg <= 0.0 or self.spin_inertia_kgm2 <= 0.0:
+            raise ValueError("mass_kg and spin_inertia_kgm2 must be > 0")
+        if self.transverse_inertia_kgm2 <= 0.0:
+            raise ValueError(
+                f"transverse_inertia_kgm2 must be > 0, got {self.transverse_inertia_kgm2}"
+            )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RotorAeroSpec:
+    """Per-rotor drag and inflow, ``F_i = -w_i diag(k_d, k_d, k_z) v_i`` at each hub.
+
+    Attributes:
+        enabled: Apply rotor drag (and take that share off the body drag).
+        rotor_drag_share: Fraction of the nominal horizontal drag that the rotors produce in
+            slow level flight at hover speed; the body keeps the rest, so the total is nominal.
+        inflow_ratio: k_z / k_d (RotorPy Hummingbird: 2.32e-4 / 1.19e-4 = 1.95).
+    """
+
+    enabled: bool = False
+    rotor_drag_share: float = 0.5
+    inflow_ratio: float = 1.95
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.rotor_drag_share <= 1.0:
+            raise ValueError(f"rotor_drag_share must be in [0, 1], got {self.rotor_drag_share}")
+        if self.inflow_ratio < 0.0:
+            raise ValueError(f"inflow_ratio must be >= 0, got {self.inflow_ratio}")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GroundSpec:
+    """A floor with contact under the start position, and ground effect on rotor thrust.
+
+    Attributes:
+        enabled: Add the floor, landing legs and ground effect.
+        leg_length_m: Height of the body origin above the floor when resting.
+        rotor_radius_m: Rotor radius R of the ground-effect law, m.
+        takeoff_height_m: Legs this far above the floor count as airborne; touching the floor
+            afterwards ends the run as a crash.
+    """
+
+    enabled: bool = False
+    leg_length_m: float = 0.08
+    rotor_radius_m: float = 0.1
+    takeoff_height_m: float = 0.02
+
+    def __post_init__(self) -> None:
+        for name in ("leg_length_m", "rotor_radius_m", "takeoff_height_m"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PayloadSpec:
+    """A point-like mass hanging from the centre of mass on a cable that can go slack.
+
+    Attributes:
+        enabled: Add the payload.
+        mass_kg: Payload mass, kg.
+        cable_length_m: Cable length (the tendon's upper limit), m.
+    """
+
+    enabled: bool = False
+    mass_kg: float = 0.15
+    cable_length_m: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.mass_kg <= 0.0 or self.cable_length_m <= 0.0:
+            raise ValueError("mass_kg and cable_length_m must be > 0")
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class PlantEffects:
     """The plant-side settings shared by ``PlantOptions`` and a scenario's ``plant:`` section.
@@ -80,6 +179,11 @@ class PlantEffects:
         wind: Wind model (plant-side).
         noise: Sensor noise on the measured state.
         seed: Seed for gusts and noise; same seed, same run.
+        rotors: Rotors as bodies with a motor model.
+        rotor_aero: Per-rotor drag and inflow.
+        ground: Floor contact and ground effect.
+        payload: Slung payload.
+        mass_properties: ``params`` (override from QuadParams) or ``file`` (fly the MJCF's own).
     """
 
     dt_s: float = 0.001
@@ -91,6 +195,11 @@ class PlantEffects:
     wind: WindSpec = field(default_factory=WindSpec)
     noise: NoiseSpec = field(default_factory=NoiseSpec)
     seed: int = 0
+    rotors: RotorSpec = field(default_factory=RotorSpec)
+    rotor_aero: RotorAeroSpec = field(default_factory=RotorAeroSpec)
+    ground: GroundSpec = field(default_factory=GroundSpec)
+    payload: PayloadSpec = field(default_factory=PayloadSpec)
+    mass_properties: MassProperties = MassProperties.PARAMS
 
     def __post_init__(self) -> None:
         if not 0.0 < self.dt_s <= 0.01:
@@ -100,6 +209,18 @@ class PlantEffects:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         if self.drag_scale < 0.0 or self.motor_time_constant_s < 0.0:
             raise ValueError("drag_scale and motor_time_constant_s must be >= 0")
+        if self.rotors.enabled and self.motor_time_constant_s < 2.0 * self.dt_s:
+            raise ValueError(
+                "motor_time_constant_s must be >= 2 dt_s when rotors.enabled (it is the motor "
+                f"model's time constant), got {self.motor_time_constant_s}"
+            )
+
+    @property
+    def physics_effects(self) -> tuple[str, ...]:
+        """Names of the MuJoCo-only effects switched on, in ladder order."""
+        specs = (self.rotors, self.rotor_aero, self.ground, self.payload)
+        names = ("rotors", "rotor_aero", "ground", "payload")
+        return tuple(n for n, s in zip(names, specs, strict=True) if s.enabled)
 
     def effects(self) -> dict[str, Any]:
         """This object's ``PlantEffects`` fields by name (to build the other subclass)."""
@@ -148,6 +269,11 @@ class Plant(Protocol):
     @property
     def wind_w(self) -> np.ndarray:
         """Wind during the current physics step, m/s, world frame, shape (3,)."""
+        ...
+
+    @property
+    def fault(self) -> str:
+        """Why the flight ended physically (``crash: floor contact ...``), or ``""``."""
         ...
 
     def measure(self) -> State:

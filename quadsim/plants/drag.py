@@ -46,6 +46,7 @@ class DragHandle:
     wind_w: np.ndarray = field(default_factory=lambda: np.zeros(3))
     isotropic: bool = False
     rotational: bool = False
+    extra: Callable[[mujoco.MjData], None] | None = None
 
     def apply(self, data: mujoco.MjData) -> None:
         """Add drag to ``data.qfrc_passive`` (free joint: world force, body torque)."""
@@ -62,6 +63,8 @@ class DragHandle:
             qfrc[0:3] -= rot @ (self.linear_n_s_m * (rot.T @ (qvel[0:3] - wind)))
         if self.rotational:
             qfrc[3:6] -= self.rotational_nm_s_rad * qvel[3:6]
+        if self.extra is not None:
+            self.extra(data)
 
 
 class _Registry:
@@ -82,13 +85,21 @@ class _Registry:
 _REGISTRY = _Registry()
 
 
-def register(model: mujoco.MjModel, drag: DragParams, *, body_id: int = 1) -> DragHandle:
+def register(
+    model: mujoco.MjModel,
+    drag: DragParams,
+    *,
+    body_id: int = 1,
+    extra: Callable[[mujoco.MjData], None] | None = None,
+) -> DragHandle:
     """Start applying ``drag`` to ``model``; install the dispatcher if it is the first model.
 
     Args:
         model: A compiled model with a free joint whose dofs are 0-5.
         drag: Coefficients along the body axes.
         body_id: The free body (its ``xmat`` rotates body-axis drag into the world frame).
+        extra: More passive forces for this model, called after the drag on every evaluation
+            (the rotor hub forces).
 
     Returns:
         The handle to update wind on and to pass to ``unregister``.
@@ -107,6 +118,7 @@ def register(model: mujoco.MjModel, drag: DragParams, *, body_id: int = 1) -> Dr
         rotational_nm_s_rad=rot,
         isotropic=bool(np.all(lin == lin[0])),
         rotational=bool(np.any(rot != 0.0)),
+        extra=extra,
     )
     if not _REGISTRY.handles:
         _REGISTRY.previous = mujoco.get_mjcb_passive()

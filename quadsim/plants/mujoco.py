@@ -20,13 +20,19 @@ import mujoco
 import numpy as np
 
 from controllers.base import Command, State
-from controllers.params import QuadParams
+from controllers.params import DragParams, QuadParams
 from quadsim.errors import ModelError
 from quadsim.paths import default_model_path
 from quadsim.plants import drag
 from quadsim.plants.allocation import Actuation, allocate
-from quadsim.plants.base import PlantOptions
+from quadsim.plants.base import MassProperties, PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
+from quadsim.plants.ground import FloorMonitor
+from quadsim.plants.hub_forces import HubForces
+from quadsim.plants.payload import payload_start
+from quadsim.plants.rotor_aero import split_drag
+from quadsim.plants.rotors import carry_totals_on_frame, vehicle_totals
+from quadsim.plants.variant import Layout, base_layout, build_variant
 
 _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -144,25 +150,49 @@ def read_properties(m: mujoco.MjModel) -> ModelProperties:
     )
 
 
-def _override_from_params(m: mujoco.MjModel, p: QuadParams, dt_s: float) -> None:
-    body = int(m.jnt_bodyid[0])
+def _override_from_params(m: mujoco.MjModel, p: QuadParams, layout: Layout) -> None:
+    body = layout.frame
     m.body_mass[body] = p.mass_kg
     m.body_inertia[body] = p.inertia_kgm2
     # Body frame = centre of mass = principal axes, as the analytic model assumes.
     m.body_ipos[body] = 0.0
     m.body_iquat[body] = (1.0, 0.0, 0.0, 0.0)
-    sites = m.actuator_trnid[:, 0]
+    sites = [m.site(name).id for name in layout.rotor_sites]
     m.site_pos[sites] = p.rotor_positions_b
     m.site_quat[sites] = (1.0, 0.0, 0.0, 0.0)
-    m.actuator_gear[:] = 0.0
-    m.actuator_gear[:, 2] = 1.0
-    m.actuator_gear[:, 5] = p.yaw_moment_per_thrust_m * p.rotor_yaw_signs
-    m.actuator_ctrllimited[:] = 1
-    m.actuator_ctrlrange[:] = (0.0, p.rotor_thrust_max_n)
+    if m.nu:
+        m.actuator_gear[:] = 0.0
+        m.actuator_gear[:, 2] = 1.0
+        m.actuator_gear[:, 5] = p.yaw_moment_per_thrust_m * p.rotor_yaw_signs
+        m.actuator_ctrllimited[:] = 1
+        m.actuator_ctrlrange[:] = (0.0, p.rotor_thrust_max_n)
+
+
+def _set_world(m: mujoco.MjModel, p: QuadParams, dt_s: float) -> None:
     m.opt.gravity[:] = (0.0, 0.0, -p.gravity_m_s2)
     m.opt.timestep = dt_s
     # A blown-up state must reach the runner as NaN, not be silently reset to qpos0.
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+
+
+def check_flyable(path: Path, props: ModelProperties, gravity_m_s2: float) -> None:
+    """Reject a file (``mass_properties: file``) whose own numbers cannot hover.
+
+    Raises:
+        ModelError: Non-positive mass or inertia, or rotors too weak to carry the weight.
+    """
+    weight = props.mass_kg * gravity_m_s2
+    if props.mass_kg <= 0.0 or min(props.inertia_kgm2) <= 0.0:
+        raise ModelError(
+            f"{path}: mass_properties file: found mass {props.mass_kg:g} kg, inertia "
+            f"{list(props.inertia_kgm2)}; needs mass > 0 and inertia > 0 in the free body"
+        )
+    if not np.all(np.isfinite(props.thrust_max_n)) or props.thrust_max_n.sum() <= weight:
+        raise ModelError(
+            f"{path}: mass_properties file: the four actuators' ctrlrange gives at most "
+            f"{props.thrust_max_n.sum():.4g} N of thrust; needs > {weight:.4g} N to carry "
+            f"{props.mass_kg:.4g} kg (set ctrlrange upper limits in N)"
+        )
 
 
 class MujocoPlant:
@@ -176,29 +206,114 @@ class MujocoPlant:
         self.time_s = 0.0
         self.model_path = Path(model_path) if model_path is not None else default_model_path()
         self._true = options.true_params
-        self.model = load_quadrotor_model(self.model_path)
-        self.file_properties = read_properties(self.model)
-        _override_from_params(self.model, self._true, options.dt_s)
+        self.model, self.layout = self._build()
         self.data = mujoco.MjData(self.model)
         mujoco.mj_setConst(self.model, self.data)
-        self._body = int(self.model.jnt_bodyid[0])
+        self._body = self.layout.frame
+        self._rotor_bodies = options.rotors.enabled
+        lag_s = 0.0 if self._rotor_bodies else options.motor_time_constant_s
         self._gusts = Gusts(options.wind, options.dt_s, options.seed)
-        self._lag = MotorLag(options.motor_time_constant_s, options.dt_s)
+        self._lag = MotorLag(lag_s, options.dt_s)
         self._noise = SensorNoise(options.noise, options.seed)
         self._gusty = any(s > 0.0 for s in options.wind.gust_std_m_s)
-        self._lagged = options.motor_time_constant_s > 0.0
+        self._lagged = lag_s > 0.0
         self._cmd_speeds = np.zeros(4)
         self._bad = False
-        true_drag = options.true_drag
-        has_drag = any(c != 0.0 for c in (*true_drag.linear_n_s_m, *true_drag.rotational_nm_s_rad))
+        body_drag, self._hub = self._hub_forces()
+        has_drag = any(c != 0.0 for c in (*body_drag.linear_n_s_m, *body_drag.rotational_nm_s_rad))
+        needs_callback = has_drag or self._hub is not None
         # Registered last: nothing above may fail while the global callback points at us.
-        self._drag = drag.register(self.model, true_drag, body_id=self._body) if has_drag else None
+        self._drag = (
+            drag.register(self.model, body_drag, body_id=self._body, extra=self._hub)
+            if needs_callback
+            else None
+        )
+        if self._hub is not None:
+            self._hub.wind_w = self._drag.wind_w
         # Safety net for a plant dropped without close(): unregister when it is collected.
-        self._finalizer = weakref.finalize(self, drag.unregister, self._drag) if has_drag else None
+        self._finalizer = (
+            weakref.finalize(self, drag.unregister, self._drag) if needs_callback else None
+        )
+
+    def _build(self) -> tuple[mujoco.MjModel, Layout]:
+        base = load_quadrotor_model(self.model_path)
+        self.file_properties = read_properties(base)
+        opts = self.options
+        from_file = opts.mass_properties is MassProperties.FILE
+        if from_file:
+            if opts.rotors.enabled:
+                raise ModelError(
+                    f"{self.model_path}: plant.rotors with mass_properties: file is not "
+                    "supported (rotor bodies need the nominal mass split); use params"
+                )
+            check_flyable(self.model_path, self.file_properties, self._true.gravity_m_s2)
+        positions = (
+            self.file_properties.rotor_positions_b if from_file else self._true.rotor_positions_b
+        )
+        if opts.physics_effects:
+            model, layout = build_variant(self.model_path, base, opts, positions)
+        else:
+            model, layout = base, base_layout(base)
+        if not from_file:
+            _override_from_params(model, self._true, layout)
+        if opts.rotors.enabled:
+            carry_totals_on_frame(model, layout.frame, self._true.mass_kg, self._true.inertia_kgm2)
+        _set_world(model, self._true, opts.dt_s)
+        return model, layout
+
+    def _hub_forces(self) -> tuple[DragParams, HubForces | None]:
+        opts, p = self.options, self._true
+        body_drag = opts.true_drag
+        effects = (opts.rotors.enabled, opts.rotor_aero.enabled, opts.ground.enabled)
+        if not any(effects):
+            return body_drag, None
+        aero_k = None
+        if opts.rotor_aero.enabled:
+            split = split_drag(body_drag, opts.rotor_aero, opts.params.hover_rotor_speed_rad_s)
+            body_drag, aero_k = split.body, np.array([split.kd, split.kd, split.kz])
+        positions = (
+            self.model.body_pos[list(self.layout.rotor_bodies)]
+            if opts.rotors.enabled
+            else (self.model.site_pos[[self.model.site(n).id for n in self.layout.rotor_sites]])
+        )
+        monitor = None
+        if opts.ground.enabled:
+            monitor = FloorMonitor(self.model, opts.ground, set(self.layout.vehicle_geoms))
+        hub = HubForces(
+            frame_id=self.layout.frame,
+            positions_b=np.array(positions),
+            kf=p.kf,
+            km=p.kf * p.yaw_moment_per_thrust_m,
+            yaw_signs=p.rotor_yaw_signs,
+            rotor_bodies=opts.rotors.enabled,
+            motor_gain=opts.rotors.spin_inertia_kgm2 / max(opts.motor_time_constant_s, 1e-12),
+            aero_k=aero_k,
+            ground_radius_m=opts.ground.rotor_radius_m if opts.ground.enabled else None,
+            monitor=monitor,
+        )
+        return body_drag, hub
 
     def compiled_properties(self) -> ModelProperties:
         """Mass, inertia, rotors and step as the plant flies them (after the overrides)."""
-        return read_properties(self.model)
+        if not self._rotor_bodies:
+            return read_properties(self.model)
+        m, p = self.model, self._true
+        mass, inertia = vehicle_totals(m, self._body)
+        return ModelProperties(
+            mass_kg=mass,
+            inertia_kgm2=tuple(float(v) for v in inertia),
+            rotor_positions_b=m.body_pos[list(self.layout.rotor_bodies)].copy(),
+            yaw_moment_per_thrust_m=p.yaw_moment_per_thrust_m * p.rotor_yaw_signs,
+            thrust_max_n=np.full(4, p.rotor_thrust_max_n),
+            timestep_s=float(m.opt.timestep),
+            integrator=mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_"),
+        )
+
+    @property
+    def fault(self) -> str:
+        """Why the flight has ended physically (a floor crash), or ``""``."""
+        hub = self._hub
+        return hub.monitor.fault if hub is not None and hub.monitor is not None else ""
 
     def reset(self, x0: State) -> State:
         """Place the vehicle at ``x0`` with rotors at the nominal hover speed, time 0."""
@@ -210,11 +325,18 @@ class MujocoPlant:
         hover = np.full(4, self.options.params.hover_rotor_speed_rad_s)
         self._lag.reset(hover)
         self._cmd_speeds = hover
+        if self._rotor_bodies:
+            self.data.qvel[6:10] = hover
+        self._place_payload(x0)
         self._gusts.reset()
         self._noise.reset()
         self._set_wind(self._gusts.current_w)
         self.time_s = 0.0
         self._bad = False
+        if self._hub is not None:
+            self._hub.speeds[:] = hover
+            if self._hub.monitor is not None:
+                self._hub.monitor.reset()
         mujoco.mj_forward(self.model, self.data)
         return self._state()
 
@@ -253,8 +375,19 @@ class MujocoPlant:
         return self._noise.apply(self._state())
 
     def rotor_speeds_rad_s(self) -> np.ndarray:
-        """Actual rotor speeds now."""
+        """Actual rotor speeds now (the hinge speeds when rotors are bodies)."""
+        if self._rotor_bodies:
+            return self.data.qvel[6:10].copy()
         return self._lag.speeds.copy()
+
+    def _place_payload(self, x0: State) -> None:
+        qpos, dof = self.layout.payload_qpos, self.layout.payload_dof
+        if qpos < 0:
+            return
+        floor = -self.options.ground.leg_length_m if self.options.ground.enabled else None
+        start = payload_start(x0.pos_w, self.options.payload.cable_length_m, floor)
+        self.data.qpos[qpos : qpos + 7] = (*start, 1.0, 0.0, 0.0, 0.0)
+        self.data.qvel[dof : dof + 3] = x0.vel_w
 
     def close(self) -> None:
         """Unregister the drag callback (idempotent)."""
@@ -274,7 +407,12 @@ class MujocoPlant:
         self.close()
 
     def _set_ctrl(self, speeds_rad_s: np.ndarray) -> None:
-        self.data.ctrl[:] = self._true.kf * speeds_rad_s**2
+        if self._hub is not None:
+            # Rigid plant: the actual speeds (for rotor aero and ground effect); rotor bodies:
+            # the motor's speed command.
+            self._hub.speeds[:] = self._cmd_speeds if self._rotor_bodies else speeds_rad_s
+        if not self._rotor_bodies:
+            self.data.ctrl[:] = self._true.kf * speeds_rad_s**2
 
     def _set_wind(self, wind_w: np.ndarray) -> None:
         if self._drag is not None:

@@ -30,6 +30,16 @@ class PlantSpec(PlantEffects):
     kind: PlantKind = PlantKind.MUJOCO
     model: str | None = None
 
+    def __post_init__(self) -> None:
+        PlantEffects.__post_init__(self)  # zero-argument super() fails on slotted dataclasses
+        if self.kind is PlantKind.ANALYTIC and (
+            self.physics_effects or self.mass_properties.value != "params"
+        ):
+            on = ", ".join(self.physics_effects) or "mass_properties: file"
+            raise ValueError(
+                f"kind analytic cannot fly {on} (MuJoCo-only physics); use kind: mujoco"
+            )
+
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class InitialState:

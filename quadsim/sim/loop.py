@@ -94,7 +94,8 @@ def simulate(
     for k in range(n):
         x_vec = x_true.to_vector()
         buf.x[k] = x_vec
-        stop_reason = _check(x_vec, ref_table[k, 0:3], settings)
+        # A physical end of the flight (a floor crash) is reported like a divergence.
+        stop_reason = _check(x_vec, ref_table[k, 0:3], settings) or getattr(plant, "fault", "")
         if stop_reason:
             rows = k  # the offending state is described in the reason, not logged
             break

@@ -159,7 +159,8 @@ def test_controllers_import_no_simulator_recorder_or_bench(path):
 
 def test_only_plant_modules_import_mujoco():
     users = {m for m, p in MODULES.items() if "mujoco" in top_level_imports(p)}
-    assert users <= {"quadsim.plants.mujoco", "quadsim.plants.drag"}, users
+    plant = {"mujoco", "drag", "variant", "rotors", "ground", "payload"}
+    assert users <= {f"quadsim.plants.{name}" for name in plant}, users
 
 
 def test_only_recording_modules_import_rerun():

@@ -1,0 +1,126 @@
+"""Forces at the rotor hubs, added in the passive callback at every RK4 stage.
+
+One function of the current stage state for all the rotor effects, so they cost one Python
+call per force evaluation together:
+
+- rotors as bodies: thrust ``kf w^2`` along each rotor axis, aerodynamic torque ``s_i km w^2``
+  on the rotor body (about body z), and the motor's net hinge torque ``J_r / tau (w_cmd - w)``
+  (``quadsim.plants.rotors``);
+- rotor drag and inflow ``-w_i diag(k_d, k_d, k_z) v_i`` (``quadsim.plants.rotor_aero``);
+- ground effect: thrust times ``ground_effect_gain(h_i)`` (``quadsim.plants.ground``). On the
+  rigid plant, where the actuators already give ``kf w^2``, only the excess is added here.
+
+Generalised forces are written directly (free joint: world force, body torque about the body
+origin; hinge: torque about its axis): every force acts at a hub on the hinge axis, so a hub
+force has no hinge component and an axial torque on a rotor maps to the free joint and to its
+hinge as ``J^T`` says. Python and numpy here cost microseconds per call: see ``docs/plant.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadsim.plants.ground import FloorMonitor, ground_effect_gain
+
+
+@dataclass(eq=False)
+class HubForces:
+    """Per-model settings and the mutable inputs of the hub forces.
+
+    Attributes:
+        frame_id: Body id of the vehicle's frame (free joint dofs 0-5).
+        positions_b: Hub positions in the body frame, shape (4, 3), m.
+        kf: Thrust coefficient, N s^2.
+        km: Aerodynamic torque coefficient, N m s^2.
+        yaw_signs: ``s_i``, shape (4,).
+        rotor_bodies: Rotors are bodies on hinges at dofs 6-9.
+        motor_gain: ``J_r / tau``, N m s/rad (rotor bodies only).
+        aero_k: ``(k_d, k_d, k_z)`` per rotor, shape (3,), or None without rotor aero.
+        ground_radius_m: Rotor radius for ground effect, or None without it.
+        monitor: Floor contact monitor, or None without a floor.
+        speeds: Rigid plant: actual rotor speeds; rotor bodies: commanded speeds (rad/s).
+        wind_w: Air velocity, world frame, m/s (the drag handle's array, shared).
+    """
+
+    frame_id: int
+    positions_b: np.ndarray
+    kf: float
+    km: float
+    yaw_signs: np.ndarray
+    rotor_bodies: bool = False
+    motor_gain: float = 0.0
+    aero_k: np.ndarray | None = None
+    ground_radius_m: float | None = None
+    monitor: FloorMonitor | None = None
+    speeds: np.ndarray = None  # type: ignore[assignment]
+    wind_w: np.ndarray = None  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        if self.speeds is None:
+            self.speeds = np.zeros(4)
+        if self.wind_w is None:
+            self.wind_w = np.zeros(3)
+        # Plain floats: this runs 4 times per physics step, and scalar Python on 4 rotors costs
+        # less than numpy's per-call overhead on (4, 3) arrays (np.cross alone ~35 us).
+        self._hubs = tuple(
+            (float(x), float(y), float(z), float(s))
+            for (x, y, z), s in zip(self.positions_b, self.yaw_signs, strict=True)
+        )
+        self._floor_z_m = self.monitor.floor_z_m if self.monitor is not None else 0.0
+        if self.aero_k is not None:
+            self._kd, self._kz = float(self.aero_k[0]), float(self.aero_k[2])
+
+    def rotor_speeds(self, qvel: np.ndarray) -> np.ndarray:
+        """Rotor speeds now: hinge velocities for rotor bodies, else the held speeds."""
+        return qvel[6:10] if self.rotor_bodies else self.speeds
+
+    def __call__(self, data: object) -> None:
+        """Add the hub forces of the current stage to ``data.qfrc_passive``."""
+        qvel = data.qvel
+        vx, vy, vz, p, q, r = qvel[0:6].tolist()
+        speeds = self.rotor_speeds(qvel).tolist()
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = data.xmat[self.frame_id].tolist()
+        rotors, aero = self.rotor_bodies, self.aero_k is not None
+        radius = self.ground_radius_m
+        height = data.qpos[2] - self._floor_z_m
+        if aero:
+            wx, wy, wz = self.wind_w.tolist()
+            ux, uy, uz = vx - wx, vy - wy, vz - wz
+            bx = r00 * ux + r10 * uy + r20 * uz
+            by = r01 * ux + r11 * uy + r21 * uz
+            bz = r02 * ux + r12 * uy + r22 * uz
+        fx = fy = fz = tx = ty = tz = 0.0
+        for (x, y, z, sign), w in zip(self._hubs, speeds, strict=True):
+            thrust = self.kf * w * w
+            lift = thrust if rotors else 0.0
+            if radius is not None:
+                gain = ground_effect_gain(height + r20 * x + r21 * y + r22 * z, radius)
+                lift = thrust * (gain if rotors else gain - 1.0)
+            hx = hy = 0.0
+            hz = lift
+            if aero:
+                # Hub air velocity in the body frame: v_b + omega x r_i.
+                hx = -w * self._kd * (bx + q * z - r * y)
+                hy = -w * self._kd * (by + r * x - p * z)
+                hz -= w * self._kz * (bz + p * y - q * x)
+            fx, fy, fz = fx + hx, fy + hy, fz + hz
+            tx += y * hz - z * hy
+            ty += z * hx - x * hz
+            tz += x * hy - y * hx
+            if rotors:
+                tz += self.km * sign * w * w
+        qfrc = data.qfrc_passive
+        qfrc[0:6] += (
+            r00 * fx + r01 * fy + r02 * fz,
+            r10 * fx + r11 * fy + r12 * fz,
+            r20 * fx + r21 * fy + r22 * fz,
+            tx,
+            ty,
+            tz,
+        )
+        if rotors:
+            qfrc[6:10] += self.motor_gain * (self.speeds - qvel[6:10])
+        if self.monitor is not None:
+            self.monitor.observe(data)

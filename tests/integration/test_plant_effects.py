@@ -1,0 +1,213 @@
+"""The MuJoCo plant's own physics (rotors, rotor aero, ground, payload, file mass properties),
+each against a number derived by hand (docs/plant.md)."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from controllers.base import Command, CommandKind, State
+from controllers.params import QuadParams
+from quadsim.errors import ModelError
+from quadsim.paths import default_model_path
+from quadsim.plants.base import (
+    GroundSpec,
+    MassProperties,
+    PayloadSpec,
+    PlantOptions,
+    RotorAeroSpec,
+    RotorSpec,
+)
+from quadsim.plants.ground import ground_effect_gain
+from quadsim.plants.mujoco import MujocoPlant
+from quadsim.plants.rotor_aero import split_drag
+
+P = QuadParams()
+W_H = P.hover_rotor_speed_rad_s
+TAU_S = 0.03
+ROTORS = {"rotors": RotorSpec(enabled=True), "motor_time_constant_s": TAU_S}
+KM = P.kf * P.yaw_moment_per_thrust_m
+
+
+def _speeds(w) -> Command:
+    return Command(CommandKind.ROTOR_SPEEDS, np.broadcast_to(np.asarray(w, float), (4,)).copy())
+
+
+def _state(z_m: float = 0.0, vel_w=(0.0, 0.0, 0.0), omega_b=(0.0, 0.0, 0.0)) -> State:
+    return State(np.array([0.0, 0.0, z_m]), np.array(vel_w), np.zeros(3), np.array(omega_b))
+
+
+def _initial_accel(options: PlantOptions, x0: State, w=W_H) -> np.ndarray:
+    """World linear acceleration at t = 0 (forces evaluated by mj_forward, callback included)."""
+    with MujocoPlant(options) as plant:
+        plant.reset(x0)
+        plant.apply(_speeds(w))
+        plant._set_ctrl(plant._lag.advance(plant._cmd_speeds))
+        mujoco.mj_forward(plant.model, plant.data)
+        return plant.data.qacc[0:3].copy()
+
+
+def test_rotor_bodies_keep_the_vehicle_totals():
+    with MujocoPlant(PlantOptions(**ROTORS)) as plant:
+        flown = plant.compiled_properties()
+        frame_mass = plant.model.body_mass[plant.layout.frame]
+    assert flown.mass_kg == pytest.approx(1.587, rel=1e-14)
+    np.testing.assert_allclose(flown.inertia_kgm2, P.inertia_kgm2, rtol=1e-13)
+    assert frame_mass == pytest.approx(1.587 - 4 * 0.016, rel=1e-14)
+
+
+def test_rotor_speed_step_has_the_motor_time_constant():
+    # All four rotors +50 rad/s: yaw torques cancel, so each speed is a first-order lag:
+    # w(tau) - w_h = 50 (1 - e^-1) = 31.606 rad/s.
+    with MujocoPlant(PlantOptions(**ROTORS)) as plant:
+        plant.reset(_state(z_m=5.0))
+        plant.apply(_speeds(W_H + 50.0))
+        plant.advance(round(TAU_S / plant.dt_s))
+        rise = plant.rotor_speeds_rad_s() - W_H
+    np.testing.assert_allclose(rise, 50.0 * (1.0 - math.exp(-1.0)), rtol=2e-3)  # measured 1e-6
+
+
+def test_differential_speed_step_yaws_with_the_reaction_torque():
+    # Angular momentum about z: Iz r - J_r sum s_i w_i, changed only by the aerodynamic torque
+    # km sum s_i w_i^2, so r(t) = (km int sum s_i w_i^2 dt + J_r sum s_i (w_i - w_h)) / Iz.
+    dw = np.array([20.0, -20.0, 20.0, -20.0])
+    s = P.rotor_yaw_signs
+    with MujocoPlant(PlantOptions(**ROTORS)) as plant:
+        plant.reset(_state(z_m=5.0))
+        plant.apply(_speeds(W_H + dw))
+        integral, r_b = 0.0, []
+        for _ in range(200):
+            w0 = plant.rotor_speeds_rad_s()
+            x = plant.advance(1)
+            w1 = plant.rotor_speeds_rad_s()
+            integral += 0.5 * (s @ w0**2 + s @ w1**2) * plant.dt_s
+            r_b.append(x.omega_b[2])
+        expected = (
+            KM * integral + RotorSpec().spin_inertia_kgm2 * s @ (w1 - W_H)
+        ) / P.inertia_kgm2[2]
+    assert r_b[-1] > 0.0  # rotors 1 and 3 (s = +1) faster: positive yaw
+    assert r_b[-1] == pytest.approx(expected, rel=1e-3)
+
+
+def test_angular_momentum_is_conserved_with_constant_rotor_speeds():
+    # Equal rotor speeds: thrust gives no torque about the centre of mass and the rotors'
+    # drag torques cancel; gravity is uniform. The tumbling vehicle's angular momentum
+    # (frame plus spinning rotors) stays constant while its body rates nutate.
+    with MujocoPlant(PlantOptions(**ROTORS, drag_scale=0.0)) as plant:
+        plant.reset(_state(z_m=5.0, omega_b=(2.0, -1.0, 0.5)))
+        plant.apply(_speeds(W_H))
+        m, d = plant.model, plant.data
+        frame = plant.layout.frame
+        mujoco.mj_subtreeVel(m, d)
+        start = d.subtree_angmom[frame].copy()
+        plant.advance(1000)
+        mujoco.mj_subtreeVel(m, d)
+        end = d.subtree_angmom[frame].copy()
+    assert np.linalg.norm(end - start) < 1e-6 * np.linalg.norm(start)
+
+
+def test_rotor_aero_split_gives_nominal_drag_in_slow_level_flight():
+    split = split_drag(PlantOptions().true_drag, RotorAeroSpec(), W_H)
+    assert 4 * W_H * split.kd + split.body.linear_n_s_m[0] == pytest.approx(0.25, rel=1e-14)
+    # At 1 m/s forward, hover speed: total decelerating force 0.25 N, a = -0.25 / 1.587.
+    acc = _initial_accel(
+        PlantOptions(rotor_aero=RotorAeroSpec(enabled=True)), _state(5.0, (1, 0, 0))
+    )
+    assert acc[0] == pytest.approx(-0.25 / 1.587, rel=1e-9)
+
+
+def test_climb_with_inflow_needs_more_thrust_than_hover():
+    # Climbing at 0.5 m/s the rotors lose k_z w v_z each: at hover speed the vertical
+    # force is short by (body_z + 4 w_h k_z) 0.5 N, and the share from inflow grows with speed.
+    opts = PlantOptions(rotor_aero=RotorAeroSpec(enabled=True))
+    split = split_drag(opts.true_drag, opts.rotor_aero, W_H)
+    acc = _initial_accel(opts, _state(5.0, (0, 0, 0.5)))
+    loss_n = (split.body.linear_n_s_m[2] + 4 * W_H * split.kz) * 0.5
+    assert acc[2] == pytest.approx(-loss_n / 1.587, rel=1e-9)
+    assert acc[2] < 0.0
+    faster = _initial_accel(opts, _state(5.0, (0, 0, 0.5)), w=1.1 * W_H)
+    thrust_gain = P.kf * ((1.1 * W_H) ** 2 - W_H**2) * 4
+    extra_inflow = 4 * 0.1 * W_H * split.kz * 0.5
+    assert faster[2] - acc[2] == pytest.approx((thrust_gain - extra_inflow) / 1.587, rel=1e-9)
+
+
+@pytest.mark.parametrize("h_over_r", [1.0, 2.0, 4.0, 6.0])
+def test_ground_effect_raises_thrust_near_the_floor_and_vanishes_by_four_radii(h_over_r):
+    ground = GroundSpec(enabled=True)
+    radius = ground.rotor_radius_m
+    x0 = _state(z_m=h_over_r * radius - ground.leg_length_m)  # hub height above the floor
+    acc = _initial_accel(PlantOptions(ground=ground, drag_scale=0.0), x0)
+    by_hand = (1.0 / (1.0 - (1.0 / (4.0 * min(h_over_r, 4.0))) ** 2)) - 1.0 - 1.0 / 255.0
+    assert acc[2] == pytest.approx(9.81 * by_hand, abs=1e-12)
+    if h_over_r == 1.0:
+        assert ground_effect_gain(radius, radius) == pytest.approx(1.0 + 1 / 15 - 1 / 255)
+    if h_over_r >= 4.0:
+        assert acc[2] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_vehicle_rests_on_the_floor_at_zero_thrust_and_lifts_off_above_its_weight():
+    opts = PlantOptions(ground=GroundSpec(enabled=True))
+    with MujocoPlant(opts) as plant:
+        plant.reset(State.zero())
+        plant.apply(_speeds(0.0))
+        x = plant.advance(1000)
+        assert abs(x.pos_w[2]) < 2e-3  # measured sink into the soft contact: see docs/plant.md
+        assert plant.fault == ""
+        plant.apply(_speeds(math.sqrt(1.2) * W_H))
+        x = plant.advance(1000)
+    # 1.2 m g (ground effect adds a little near the floor): z >= 0.1 g t^2 / 2 - drag.
+    assert x.pos_w[2] > 0.4
+
+
+def test_touching_the_floor_after_take_off_is_a_crash():
+    opts = PlantOptions(ground=GroundSpec(enabled=True))
+    with MujocoPlant(opts) as plant:
+        plant.reset(_state(z_m=1.0))
+        plant.apply(_speeds(0.0))
+        plant.advance(1000)
+        assert plant.fault.startswith("crash: floor contact at t = 0.4")  # free fall 1 m: 0.45 s
+
+
+def test_payload_hover_needs_vehicle_plus_payload_weight():
+    payload = PayloadSpec(enabled=True)
+    total_n = (P.mass_kg + payload.mass_kg) * P.gravity_m_s2
+    with MujocoPlant(PlantOptions(payload=payload, drag_scale=0.0)) as plant:
+        plant.reset(_state(z_m=5.0))
+        plant.apply(Command(CommandKind.WRENCH, np.array([total_n, 0, 0, 0])))
+        x = plant.advance(2000)
+        # measured 3.4e-5 m: the soft cable constraint stretches a little to carry the ball
+        assert np.linalg.norm(x.pos_w - [0, 0, 5.0]) < 1e-4
+        assert np.linalg.norm(x.vel_w) < 1e-9
+        plant.reset(_state(z_m=5.0))
+        plant.apply(_speeds(W_H))  # only m g: the pair falls at g m_p / (m + m_p)
+        x = plant.advance(1000)
+    a = P.gravity_m_s2 * payload.mass_kg / (P.mass_kg + payload.mass_kg)
+    assert x.pos_w[2] - 5.0 == pytest.approx(-0.5 * a, rel=2e-2)
+
+
+def _heavier_model(tmp_path, mass: str = "2.0", ctrl_max: str = "5.2325"):
+    text = default_model_path().read_text()
+    text = text.replace('mass="1.587"', f'mass="{mass}"').replace("0 5.2325", f"0 {ctrl_max}")
+    path = tmp_path / "heavy.xml"
+    path.write_text(text)
+    return path
+
+
+def test_file_mass_properties_fly_the_files_own_mass(tmp_path):
+    opts = PlantOptions(mass_properties=MassProperties.FILE, drag_scale=0.0)
+    with MujocoPlant(opts, model_path=_heavier_model(tmp_path)) as plant:
+        assert plant.compiled_properties().mass_kg == 2.0
+        plant.reset(_state(z_m=5.0))
+        plant.apply(_speeds(W_H))  # nominal hover thrust, 1.587 g
+        x = plant.advance(1000)
+    a = P.gravity_m_s2 * (1.587 / 2.0 - 1.0)
+    assert x.pos_w[2] - 5.0 == pytest.approx(0.5 * a, rel=1e-9)
+
+
+def test_file_that_cannot_hover_is_one_model_error(tmp_path):
+    opts = PlantOptions(mass_properties=MassProperties.FILE)
+    with pytest.raises(ModelError, match=r"heavy.xml: mass_properties file: .* needs > 39.2"):
+        MujocoPlant(opts, model_path=_heavier_model(tmp_path, mass="4.0", ctrl_max="1.0"))
