@@ -11,7 +11,14 @@ import json
 import sys
 from pathlib import Path
 
+from controllers.params import QuadParams
+from quadsim.errors import ScenarioError
+from quadsim.plants.base import PlantOptions
+from quadsim.plants.effect_check import EffectDeviation, effect_breakdown, rigid
 from quadsim.plants.model_check import ModelCheckReport, check_model, overridden_fields
+from quadsim.scenario.loading import PlantSpec, load_scenario
+from quadsim.scenario.overrides import apply_override
+from quadsim.scenario.schema import build
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -25,17 +32,62 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--model", type=Path, default=None, help="MJCF file (default: the shipped quadrotor)"
     )
     parser.add_argument("--json", type=Path, default=None, help="also write the results here")
+    parser.add_argument(
+        "--scenario",
+        default=None,
+        help="take the plant settings (and model) from this scenario's plant: section",
+    )
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="plant.KEY=VALUE",
+        help="override a plant setting, e.g. plant.rotors.enabled=true (repeatable)",
+    )
+    parser.add_argument(
+        "--no-effects",
+        action="store_true",
+        help="skip the per-effect breakdown (only the rigid round-off check)",
+    )
     parser.set_defaults(func=run)
+
+
+def plant_settings(args: argparse.Namespace) -> tuple[PlantOptions, Path | None]:
+    """The plant options and model path from ``--scenario`` and ``--set plant.KEY=VALUE``.
+
+    Raises:
+        ScenarioError: A ``--set`` key outside ``plant.``, or an invalid value.
+    """
+    for item in args.overrides:
+        if not item.startswith("plant."):
+            raise ScenarioError(f"--set {item!r}: validate-model takes only plant.KEY=VALUE")
+    if args.scenario is not None:
+        scenario = load_scenario(args.scenario, args.overrides)
+        model = scenario.plant.model
+        path = None if model is None else scenario.base_dir / model
+        return scenario.plant_options(), args.model or path
+    raw: dict = {"plant": {}}
+    for item in args.overrides:
+        apply_override(raw, item, source="--set")
+    spec = build(PlantSpec, raw["plant"], source="--set", where="plant")
+    return PlantOptions(params=QuadParams(), **spec.effects()), args.model
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the check, print the table, optionally write JSON; return the exit code."""
-    report = check_model(args.model)
+    options, model = plant_settings(args)
+    report = check_model(model, rigid(options))
     print(format_report(report))
+    breakdown = () if args.no_effects else effect_breakdown(options, model)
+    if breakdown:
+        print("\n" + format_breakdown(breakdown))
     if args.json is not None:
+        data = report.to_json_dict()
+        data["effects"] = [row.to_json_dict() for row in breakdown]
         try:
             args.json.parent.mkdir(parents=True, exist_ok=True)
-            args.json.write_text(json.dumps(report.to_json_dict(), indent=2) + "\n")
+            args.json.write_text(json.dumps(data, indent=2) + "\n")
         except OSError as exc:
             print(
                 f"quadsim: error: {args.json}: cannot write JSON: {exc.strerror}", file=sys.stderr
@@ -75,6 +127,19 @@ def format_report(report: ModelCheckReport) -> str:
         if report.passed
         else "FAIL: MuJoCo plant deviates from the analytic model beyond tolerance",
     ]
+    return "\n".join(lines)
+
+
+def format_breakdown(rows: tuple[EffectDeviation, ...]) -> str:
+    """Table: max position deviation from the analytic model per sequence, per effect set."""
+    names = [s.name for s in rows[0].sequences]
+    header = f"{'effects on (vs analytic), max pos [m]':<38}" + "".join(f"{n:>12}" for n in names)
+    lines = [header]
+    for row in rows:
+        label = " + ".join(row.effects)
+        cells = "".join(f"{s.max_position_error_m:12.3e}" for s in row.sequences)
+        lines.append(f"{label:<38}{cells}")
+    lines.append("(what each MuJoCo-only effect adds; reported, not judged: docs/plant.md)")
     return "\n".join(lines)
 
 

@@ -138,7 +138,7 @@ class GroundSpec:
     enabled: bool = False
     leg_length_m: float = 0.08
     rotor_radius_m: float = 0.1
-    takeoff_height_m: float = 0.02
+    takeoff_height_m: float = 0.1
 
     def __post_init__(self) -> None:
         for name in ("leg_length_m", "rotor_radius_m", "takeoff_height_m"):

@@ -46,7 +46,7 @@ _EXCESS_AT_4R = 1.0 / 255.0
 
 
 def add_floor(spec: mujoco.MjSpec, frame: mujoco.MjsBody, ground: GroundSpec) -> None:
-    """Add the floor plane, four legs, and make the frame's geoms collide with the floor."""
+    """Add the floor plane and four legs; the legs and the frame's first geom (hull) collide."""
     spec.option.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     spec.worldbody.add_geom(
         name=FLOOR_GEOM,
@@ -57,8 +57,9 @@ def add_floor(spec: mujoco.MjSpec, frame: mujoco.MjsBody, ground: GroundSpec) ->
         conaffinity=1,
         rgba=[0.45, 0.5, 0.45, 1.0],
     )
-    for geom in frame.geoms:
-        geom.contype, geom.conaffinity = 1, 0
+    # Only the hull and the legs collide: each colliding geom costs a plane test per RK4 stage.
+    hull = frame.geoms[0]
+    hull.contype, hull.conaffinity = 1, 0
     for i, (sx, sy) in enumerate(((-1, -1), (-1, 1), (1, 1), (1, -1))):
         x, y = sx * _LEG_XY_M, sy * _LEG_XY_M
         frame.add_geom(

@@ -69,3 +69,34 @@ def test_validate_model_exits_2_when_model_is_not_a_quadrotor(tmp_path, capsys):
     )
     assert main(["validate-model", "--model", str(path)]) == 2
     assert "free joint" in capsys.readouterr().err
+
+
+def test_validate_model_breaks_down_deviation_per_effect_when_set(tmp_path, capsys):
+    out = tmp_path / "check.json"
+    args = ["validate-model", "--set", "plant.rotors.enabled=true", "--json", str(out)]
+    args += ["--set", "plant.motor_time_constant_s=0.03"]
+    assert main(args) == 0  # the rigid parity still passes
+    assert "rotors" in capsys.readouterr().out
+    result = json.loads(out.read_text())
+    assert result["pass"] is True and result["max_position_error_m"] < 1e-9
+    (row,) = result["effects"]
+    assert row["effects"] == ["rotors"]
+    by_name = {s["name"]: s for s in row["sequences"]}
+    # Symmetric hover: rotor bodies change nothing; a thrust step does (measured 1.3e-3 m).
+    assert by_name["hover"]["max_position_error_m"] < 1e-9
+    assert by_name["thrust_step"]["max_position_error_m"] > 1e-4
+
+
+def test_validate_model_takes_the_plant_section_of_a_scenario(tmp_path):
+    out = tmp_path / "check.json"
+    assert main(["validate-model", "--scenario", "helical_full_physics", "--json", str(out)]) == 0
+    rows = json.loads(out.read_text())["effects"]
+    expected = [["rotors"], ["rotor_aero"], ["ground"], ["rotors", "rotor_aero", "ground"]]
+    assert [r["effects"] for r in rows] == expected
+    assert all(r["max_position_error_m"] > 1e-3 for r in rows)
+
+
+def test_validate_model_exits_2_on_a_set_outside_plant(capsys):
+    assert main(["validate-model", "--set", "duration_s=3"]) == 2
+    err = capsys.readouterr().err
+    assert "plant.KEY=VALUE" in err and len(err.strip().splitlines()) == 1

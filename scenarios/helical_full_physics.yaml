@@ -1,0 +1,42 @@
+name: helical_full_physics
+description: "The paper's helical climb (Section IV-A), NMPC vs Table I PD, on MuJoCo with its own physics: spinning rotors, rotor aerodynamics, floor and ground effect."
+duration_s: 80.0
+control_period_s: 0.01
+paper: helical
+initial_state:
+  pos_w: [0.0, 0.0, 0.0]        # the paper's x0 = 0: the reference starts 3 m away in x
+reference:
+  kind: helix
+  radius_m: 3.0
+  angular_rate_rad_s: 0.01      # as printed; covers 0.8 rad in 80 s (docs/paper-deviations.md #5)
+  climb_rate_m_s: 0.5
+  center_w: [0.0, 0.0]
+  z0_m: 0.0
+  phase_rad: 0.0
+  yaw_rad: 0.0
+plant:
+  kind: mujoco
+  dt_s: 0.001
+  drag: {linear_n_s_m: [0.25, 0.25, 0.25], rotational_nm_s_rad: [0.0, 0.0, 0.0]}
+  seed: 0
+  # MuJoCo-only physics that the controllers' model lacks (docs/plant.md):
+  motor_time_constant_s: 0.02   # motor speed-loop time constant (PX4 x500: 12.5 ms up, 25 ms down); at 0.03 pd_tuned diverges even on the rigid plant
+  rotors: {enabled: true}       # rotor bodies on hinges: thrust and drag torque from the simulated speed
+  rotor_aero: {enabled: true}   # rotor drag and inflow at each hub (half the nominal 0.25 N s/m)
+  ground: {enabled: true}       # floor at take-off, ground effect; touching down later = crash
+controllers:
+  - name: nmpc
+    kind: nmpc
+    paper: nmpc
+    config:
+      solver: rti              # real-time iteration (default); "ipopt" = converged reference
+  - name: pd
+    kind: pd
+    paper: pd                  # Table I gains: the paper's "optimized PD"
+    gains: gains/pd_table1_helical.yaml
+  - name: pd_tuned
+    kind: pd
+    gains: gains/pd_tuned_helical.yaml
+thresholds:
+  # filled in from measured values
+  nmpc.solver.failures: 0

@@ -1,0 +1,45 @@
+name: lissajous_full_physics
+description: "The paper's Lissajous curve with quintic take-off (Section IV-B), NMPC vs PD, on MuJoCo with its own physics: spinning rotors, rotor aerodynamics, floor and ground effect."
+duration_s: 80.0
+control_period_s: 0.01
+paper: lissajous
+initial_state:
+  pos_w: [0.0, 0.0, 0.0]
+reference:
+  kind: lissajous
+  amplitude_x_m: 3.0
+  amplitude_y_m: 3.0
+  freq_x_rad_s: 0.02
+  freq_y_rad_s: 0.01
+  phase_x_rad: 0.0
+  phase_y_rad: 0.0
+  z0_m: 0.0
+  altitude_m: 2.0              # not given in the paper (docs/paper-deviations.md #5)
+  takeoff_duration_s: 20.0     # not given in the paper (docs/paper-deviations.md #5)
+  yaw_rad: 0.0
+plant:
+  kind: mujoco
+  dt_s: 0.001
+  drag: {linear_n_s_m: [0.25, 0.25, 0.25], rotational_nm_s_rad: [0.0, 0.0, 0.0]}
+  seed: 0
+  # MuJoCo-only physics that the controllers' model lacks (docs/plant.md):
+  motor_time_constant_s: 0.02   # motor speed-loop time constant (PX4 x500: 12.5 ms up, 25 ms down); at 0.03 pd_tuned diverges even on the rigid plant
+  rotors: {enabled: true}       # rotor bodies on hinges: thrust and drag torque from the simulated speed
+  rotor_aero: {enabled: true}   # rotor drag and inflow at each hub (half the nominal 0.25 N s/m)
+  ground: {enabled: true}       # floor at take-off, ground effect; touching down later = crash
+controllers:
+  - name: nmpc
+    kind: nmpc
+    paper: nmpc
+    config:
+      solver: rti              # real-time iteration (default); "ipopt" = converged reference
+  - name: pd
+    kind: pd
+    paper: pd                  # Table I gains: the paper's "optimized PD"
+    gains: gains/pd_table1_lissajous.yaml
+  - name: pd_tuned
+    kind: pd
+    gains: gains/pd_tuned_lissajous.yaml
+thresholds:
+  # filled in from measured values
+  nmpc.solver.failures: 0
