@@ -45,7 +45,8 @@ class Log:
         command_kind: ``rotor_speeds`` or ``wrench``.
         diverged_at_s: Time the run was stopped for divergence, or None.
         divergence_reason: Why it was stopped, or "".
-        meta: Free-form provenance (scenario, plant, seed).
+        meta: Free-form provenance (scenario, plant, seed, ``physics_effects``).
+        payload_pos_w: Slung payload position at ``t_s``, m, shape (N, 3); (0, 3) without one.
     """
 
     controller: str
@@ -67,6 +68,7 @@ class Log:
     diverged_at_s: float | None = None
     divergence_reason: str = ""
     meta: dict = field(default_factory=dict)
+    payload_pos_w: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def n(self) -> int:

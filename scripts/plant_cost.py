@@ -3,7 +3,9 @@
 Run from the repository root: ``OPENBLAS_NUM_THREADS=1 python scripts/plant_cost.py``. Each
 configuration flies 1 s of a climb (``advance(10)`` 100 times, as a 100 Hz controller does)
 from rest on the floor for ``ground``, from 5 m up otherwise; the median and p95 over
-``--repeats`` runs are printed. Share of the machine matters: quote the load with the numbers.
+``--repeats`` runs are printed, for both ``plant.hub_force_update`` modes (the mode does not
+matter for the rigid plant and the payload alone, which have no hub forces). Share of the
+machine matters: quote the load with the numbers.
 """
 
 from __future__ import annotations
@@ -15,7 +17,14 @@ import numpy as np
 
 from controllers.base import Command, CommandKind, State
 from controllers.params import QuadParams
-from quadsim.plants.base import GroundSpec, PayloadSpec, PlantOptions, RotorAeroSpec, RotorSpec
+from quadsim.plants.base import (
+    GroundSpec,
+    HubForceUpdate,
+    PayloadSpec,
+    PlantOptions,
+    RotorAeroSpec,
+    RotorSpec,
+)
 from quadsim.plants.mujoco import MujocoPlant
 
 ROTORS = {"rotors": RotorSpec(enabled=True), "motor_time_constant_s": 0.03}
@@ -56,10 +65,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15)
     args = parser.parse_args()
-    print(f"{'effects':<18} {'median us/step':>15} {'p95':>8}")
+    print(f"{'effects':<18} {'update':<6} {'median us/step':>15} {'p95':>8}")
     for name, kw in CASES.items():
-        cost = step_cost_us(PlantOptions(**kw), args.repeats)
-        print(f"{name:<18} {np.median(cost):15.1f} {np.percentile(cost, 95):8.1f}")
+        for update in HubForceUpdate:
+            cost = step_cost_us(PlantOptions(**kw, hub_force_update=update), args.repeats)
+            print(
+                f"{name:<18} {update.value:<6} {np.median(cost):15.1f} "
+                f"{np.percentile(cost, 95):8.1f}"
+            )
 
 
 if __name__ == "__main__":

@@ -33,6 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-mismatch", action="store_true", help="skip the wind-and-mismatch scenario")
     p.add_argument("--no-record", action="store_true", help="skip the rerun recordings")
     p.add_argument(
+        "--no-fidelity", action="store_true", help="skip the plant-fidelity ladder (36 runs)"
+    )
+    p.add_argument(
         "--set",
         action="append",
         default=[],
@@ -59,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
         plants=plants,
         tuned_gain_files=tuned,
         include_mismatch=not args.no_mismatch,
+        include_fidelity=not args.no_fidelity,
         overrides=args.set,
         progress_factory=lambda label: terminal_progress(label, enabled=not args.quiet),
     )
@@ -93,13 +97,20 @@ def _figures(study: PaperStudy, out: Path) -> dict[str, Path]:
         figures[key] = tracking_figure(
             [r.log for r in run.results], out / f"{key}.png", title=title
         )
+    if study.fidelity:
+        from quadsim.studies.paper.fidelity import fidelity_figure
+
+        figures["fidelity"] = fidelity_figure(study.fidelity, out / "fidelity.png")
     return figures
 
 
 def _results(study: PaperStudy) -> dict:
+    from quadsim.studies.paper.fidelity import fidelity_json
+
     return {
         "wall_s": study.wall_s,
         "runs": [{"study": r.study, "plant": r.plant, **r.doc} for r in study.runs],
+        "fidelity": fidelity_json(study.fidelity),
     }
 
 

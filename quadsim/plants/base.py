@@ -67,6 +67,13 @@ class NoiseSpec:
         return any(v > 0.0 for v in (self.pos_m, self.vel_m_s, self.euler_rad, self.omega_rad_s))
 
 
+class HubForceUpdate(enum.StrEnum):
+    """When the rotor-effect forces are evaluated (``docs/plant.md``, "Plant effects")."""
+
+    STEP = "step"  # once per physics step, held through the RK4 stages (about 4x cheaper)
+    STAGE = "stage"  # at every RK4 stage, in the passive callback
+
+
 class MassProperties(enum.StrEnum):
     """Where the MuJoCo plant takes the vehicle's mass properties from."""
 
@@ -184,6 +191,8 @@ class PlantEffects:
         ground: Floor contact and ground effect.
         payload: Slung payload.
         mass_properties: ``params`` (override from QuadParams) or ``file`` (fly the MJCF's own).
+        hub_force_update: Evaluate the rotor-effect forces once per physics ``step`` (held
+            through the RK4 stages) or at every RK4 ``stage``.
     """
 
     dt_s: float = 0.001
@@ -200,6 +209,7 @@ class PlantEffects:
     ground: GroundSpec = field(default_factory=GroundSpec)
     payload: PayloadSpec = field(default_factory=PayloadSpec)
     mass_properties: MassProperties = MassProperties.PARAMS
+    hub_force_update: HubForceUpdate = HubForceUpdate.STEP
 
     def __post_init__(self) -> None:
         if not 0.0 < self.dt_s <= 0.01:

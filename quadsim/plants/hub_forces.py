@@ -42,6 +42,9 @@ class HubForces:
         monitor: Floor contact monitor, or None without a floor.
         speeds: Rigid plant: actual rotor speeds; rotor bodies: commanded speeds (rad/s).
         wind_w: Air velocity, world frame, m/s (the drag handle's array, shared).
+        body_drag: Body drag applied here too, ``(linear N s/m (3,), rotational N m s/rad
+            (3,))`` along body axes, or None (the drag callback has it). Used when the forces
+            are held over a step and no callback runs.
     """
 
     frame_id: int
@@ -56,6 +59,7 @@ class HubForces:
     monitor: FloorMonitor | None = None
     speeds: np.ndarray = None  # type: ignore[assignment]
     wind_w: np.ndarray = None  # type: ignore[assignment]
+    body_drag: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
     def __post_init__(self) -> None:
         if self.speeds is None:
@@ -77,23 +81,32 @@ class HubForces:
         return qvel[6:10] if self.rotor_bodies else self.speeds
 
     def __call__(self, data: object) -> None:
-        """Add the hub forces of the current stage to ``data.qfrc_passive``."""
+        """Add the hub forces of the current stage to ``data.qfrc_passive`` (callback)."""
+        self.add(data, data.qfrc_passive)
+
+    def add(self, data: object, qfrc: np.ndarray) -> None:
+        """Add the hub forces of ``data``'s current state to the generalised forces ``qfrc``."""
         qvel = data.qvel
         vx, vy, vz, p, q, r = qvel[0:6].tolist()
         speeds = self.rotor_speeds(qvel).tolist()
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = data.xmat[self.frame_id].tolist()
-        rotors, aero = self.rotor_bodies, self.aero_k is not None
+        rotors, aero, body = self.rotor_bodies, self.aero_k is not None, self.body_drag
         radius = self.ground_radius_m
         height = data.qpos[2] - self._floor_z_m
-        if aero:
+        kf, km = self.kf, self.km
+        if aero or body is not None:
             wx, wy, wz = self.wind_w.tolist()
             ux, uy, uz = vx - wx, vy - wy, vz - wz
             bx = r00 * ux + r10 * uy + r20 * uz
             by = r01 * ux + r11 * uy + r21 * uz
             bz = r02 * ux + r12 * uy + r22 * uz
         fx = fy = fz = tx = ty = tz = 0.0
+        if body is not None:
+            (cx, cy, cz), (cp, cq, cr) = body
+            fx, fy, fz = -cx * bx, -cy * by, -cz * bz
+            tx, ty, tz = -cp * p, -cq * q, -cr * r
         for (x, y, z, sign), w in zip(self._hubs, speeds, strict=True):
-            thrust = self.kf * w * w
+            thrust = kf * w * w
             lift = thrust if rotors else 0.0
             if radius is not None:
                 gain = ground_effect_gain(height + r20 * x + r21 * y + r22 * z, radius)
@@ -110,8 +123,7 @@ class HubForces:
             ty += z * hx - x * hz
             tz += x * hy - y * hx
             if rotors:
-                tz += self.km * sign * w * w
-        qfrc = data.qfrc_passive
+                tz += km * sign * w * w
         qfrc[0:6] += (
             r00 * fx + r01 * fy + r02 * fz,
             r10 * fx + r11 * fy + r12 * fz,

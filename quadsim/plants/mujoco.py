@@ -25,7 +25,7 @@ from quadsim.errors import ModelError
 from quadsim.paths import default_model_path
 from quadsim.plants import drag
 from quadsim.plants.allocation import Actuation, allocate
-from quadsim.plants.base import MassProperties, PlantOptions
+from quadsim.plants.base import HubForceUpdate, MassProperties, PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
 from quadsim.plants.ground import FloorMonitor
 from quadsim.plants.hub_forces import HubForces
@@ -195,6 +195,19 @@ def check_flyable(path: Path, props: ModelProperties, gravity_m_s2: float) -> No
         )
 
 
+def _motor_gain(opts: PlantOptions) -> float:
+    """``J_r / tau`` at every stage; held over a step, the exact discretisation of the lag.
+
+    Held for ``dt``, the torque ``J_r (1 - exp(-dt / tau)) / dt (w_cmd - w)`` moves the speed
+    exactly as far as the first-order lag would in one step.
+    """
+    tau = max(opts.motor_time_constant_s, 1e-12)
+    j = opts.rotors.spin_inertia_kgm2
+    if opts.hub_force_update is HubForceUpdate.STAGE:
+        return j / tau
+    return j * -math.expm1(-opts.dt_s / tau) / opts.dt_s
+
+
 class MujocoPlant:
     """Flies ``models/quadrotor.xml`` (or a user MJCF) with the plant-only effects of options."""
 
@@ -220,15 +233,21 @@ class MujocoPlant:
         self._cmd_speeds = np.zeros(4)
         self._bad = False
         body_drag, self._hub = self._hub_forces()
+        self._held = self._hub is not None and options.hub_force_update is HubForceUpdate.STEP
+        if self._held:
+            # Forces held over each step: body drag joins them and no callback runs at all.
+            self._hub.body_drag = (body_drag.linear_n_s_m, body_drag.rotational_nm_s_rad)
+            body_drag = DragParams(linear_n_s_m=(0.0, 0.0, 0.0))
         has_drag = any(c != 0.0 for c in (*body_drag.linear_n_s_m, *body_drag.rotational_nm_s_rad))
-        needs_callback = has_drag or self._hub is not None
+        extra = None if self._held else self._hub
+        needs_callback = has_drag or extra is not None
         # Registered last: nothing above may fail while the global callback points at us.
         self._drag = (
-            drag.register(self.model, body_drag, body_id=self._body, extra=self._hub)
+            drag.register(self.model, body_drag, body_id=self._body, extra=extra)
             if needs_callback
             else None
         )
-        if self._hub is not None:
+        if self._hub is not None and self._drag is not None:
             self._hub.wind_w = self._drag.wind_w
         # Safety net for a plant dropped without close(): unregister when it is collected.
         self._finalizer = (
@@ -286,7 +305,7 @@ class MujocoPlant:
             km=p.kf * p.yaw_moment_per_thrust_m,
             yaw_signs=p.rotor_yaw_signs,
             rotor_bodies=opts.rotors.enabled,
-            motor_gain=opts.rotors.spin_inertia_kgm2 / max(opts.motor_time_constant_s, 1e-12),
+            motor_gain=_motor_gain(opts),
             aero_k=aero_k,
             ground_radius_m=opts.ground.rotor_radius_m if opts.ground.enabled else None,
             monitor=monitor,
@@ -308,6 +327,12 @@ class MujocoPlant:
             timestep_s=float(m.opt.timestep),
             integrator=mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_"),
         )
+
+    @property
+    def payload_pos_w(self) -> np.ndarray | None:
+        """Where the slung payload is now, m, world frame (None without one)."""
+        qpos = self.layout.payload_qpos
+        return None if qpos < 0 else self.data.qpos[qpos : qpos + 3].copy()
 
     @property
     def fault(self) -> str:
@@ -350,7 +375,18 @@ class MujocoPlant:
         """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
         m, d = self.model, self.data
         before = self._warning_count()
-        if not self._lagged and not self._gusty:
+        if self._held:
+            varying = self._lagged or self._gusty
+            if not varying:  # inputs constant over the advance: set them once
+                self._set_ctrl(self._lag.advance(self._cmd_speeds))
+                self._set_wind(self._gusts.advance())
+            for _ in range(n_steps):
+                if varying:
+                    self._set_ctrl(self._lag.advance(self._cmd_speeds))
+                    self._set_wind(self._gusts.advance())
+                self._hold_hub_forces()
+                mujoco.mj_step(m, d)
+        elif not self._lagged and not self._gusty:
             # Nothing changes between steps: one C call (lag and gusts advanced once keep
             # their bookkeeping identical to the per-step path).
             self._set_ctrl(self._lag.advance(self._cmd_speeds))
@@ -417,6 +453,13 @@ class MujocoPlant:
     def _set_wind(self, wind_w: np.ndarray) -> None:
         if self._drag is not None:
             self._drag.wind_w[:] = wind_w
+        if self._hub is not None:
+            self._hub.wind_w[:] = wind_w
+
+    def _hold_hub_forces(self) -> None:
+        # After mj_forward or an RK4 mj_step, xmat and contacts describe the current state.
+        self.data.qfrc_applied[:] = 0.0
+        self._hub.add(self.data, self.data.qfrc_applied)
 
     def _warning_count(self) -> int:
         return sum(int(self.data.warning[w].number) for w in _BAD_STATE_WARNINGS)

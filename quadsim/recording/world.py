@@ -11,6 +11,7 @@ import rerun as rr
 
 from controllers.params import QuadParams
 from quadsim.log import Log
+from quadsim.recording.bodies import log_payload, log_rotor_blades
 from quadsim.recording.geometry import (
     REFERENCE_COLOUR,
     THRUST_ARROW_M_PER_N,
@@ -91,7 +92,9 @@ def log_vehicle(
         indexes=times,
         columns=rr.Arrows3D.columns(vectors=vectors).partition(np.full(len(x), 4)),
     )
-    return [paths[k] for k in ("path", "body", "airframe", "rotors", "thrust")]
+    extra = log_rotor_blades(rec, log, paths["body"], colour, params)
+    extra += log_payload(rec, log, f"{WORLD}/{name}", colour)
+    return [paths[k] for k in ("path", "body", "airframe", "rotors", "thrust")] + extra
 
 
 def _log_airframe(

@@ -51,6 +51,8 @@ class _Buffers:
         self.x, self.x_measured, self.command = nan(12), nan(12), nan(4)
         self.wrench, self.speeds, self.speeds_actual = nan(4), nan(4), nan(4)
         self.wind = nan(3)
+        self.payload = nan(3)
+        self.has_payload = False
         self.saturated = np.zeros((n, 4), dtype=bool)
         self.solve_ms, self.cost = nan(), nan()
         self.iterations = np.zeros(n, dtype=np.int64)
@@ -103,6 +105,9 @@ def simulate(
         buf.x_measured[k] = x_meas.to_vector()
         buf.speeds_actual[k] = plant.rotor_speeds_rad_s()
         buf.wind[k] = plant.wind_w
+        payload = getattr(plant, "payload_pos_w", None)  # only a MuJoCo plant with a payload
+        if payload is not None:
+            buf.payload[k], buf.has_payload = payload, True
         try:
             started = time.perf_counter()
             cmd = controller(float(t_grid[k]), x_meas, reference)
@@ -172,6 +177,7 @@ def _to_log(
         solver_status=buf.status[r],
         solver_cost=buf.cost[r],
         wind_w=buf.wind[r],
+        payload_pos_w=buf.payload[r] if buf.has_payload else np.zeros((0, 3)),
         command_kind=kind,
         diverged_at_s=diverged_at,
         divergence_reason=stop_reason,

@@ -109,4 +109,5 @@ def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:
         "plant": scenario.plant.kind.value,
         "seed": scenario.plant.seed,
         "controller_kind": spec.kind,
+        "physics_effects": list(scenario.plant.physics_effects),
     }

@@ -29,6 +29,7 @@ def test_paper_writes_report_results_figures_and_recordings(report_dir):
         "wind_mismatch_mujoco.png",
         "helical.rrd",
         "lissajous.rrd",
+        "fidelity.png",
     ):
         assert (out / name).stat().st_size > 0, name
 
@@ -41,6 +42,7 @@ def test_paper_report_has_every_section_and_labels_paper_values(report_dir):
         "## Table V",
         "## The paper's claims",
         "## Model mismatch",
+        "## Plant fidelity",
         "## Figures",
         "## Provenance",
     ):
@@ -61,6 +63,22 @@ def test_paper_results_json_holds_every_run(report_dir):
         ("wind_mismatch", "mujoco"),
     } == flown
     assert all("nmpc" in r["controllers"] for r in doc["runs"])
+
+
+def test_paper_results_json_holds_the_fidelity_ladder(report_dir):
+    rows = json.loads((report_dir[0] / "results.json").read_text())["fidelity"]
+    assert len(rows) == 3 * 6 * 2  # trajectories x rungs x controllers
+    assert set(rows[0]) == {"trajectory", "effects", "controller", "status", "ise", "itae"}
+    assert {r["trajectory"] for r in rows} == {"helical", "lissajous", "circle_1m_s"}
+    assert [r["effects"] for r in rows[:12:2]] == [
+        "rigid",
+        "+rotors",
+        "+rotor_aero",
+        "+ground",
+        "+payload",
+        "all",
+    ]
+    assert all(r["ise"] >= 0.0 for r in rows if r["status"] == "ok")
 
 
 def test_reduction_pct_and_verdicts_on_known_numbers():

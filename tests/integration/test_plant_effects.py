@@ -15,6 +15,7 @@ from quadsim.errors import ModelError
 from quadsim.paths import default_model_path
 from quadsim.plants.base import (
     GroundSpec,
+    HubForceUpdate,
     MassProperties,
     PayloadSpec,
     PlantOptions,
@@ -46,6 +47,8 @@ def _initial_accel(options: PlantOptions, x0: State, w=W_H) -> np.ndarray:
         plant.reset(x0)
         plant.apply(_speeds(w))
         plant._set_ctrl(plant._lag.advance(plant._cmd_speeds))
+        if plant._held:
+            plant._hold_hub_forces()
         mujoco.mj_forward(plant.model, plant.data)
         return plant.data.qacc[0:3].copy()
 
@@ -59,10 +62,11 @@ def test_rotor_bodies_keep_the_vehicle_totals():
     assert frame_mass == pytest.approx(1.587 - 4 * 0.016, rel=1e-14)
 
 
-def test_rotor_speed_step_has_the_motor_time_constant():
+@pytest.mark.parametrize("update", list(HubForceUpdate))
+def test_rotor_speed_step_has_the_motor_time_constant(update):
     # All four rotors +50 rad/s: yaw torques cancel, so each speed is a first-order lag:
     # w(tau) - w_h = 50 (1 - e^-1) = 31.606 rad/s.
-    with MujocoPlant(PlantOptions(**ROTORS)) as plant:
+    with MujocoPlant(PlantOptions(**ROTORS, hub_force_update=update)) as plant:
         plant.reset(_state(z_m=5.0))
         plant.apply(_speeds(W_H + 50.0))
         plant.advance(round(TAU_S / plant.dt_s))
@@ -70,12 +74,15 @@ def test_rotor_speed_step_has_the_motor_time_constant():
     np.testing.assert_allclose(rise, 50.0 * (1.0 - math.exp(-1.0)), rtol=2e-3)  # measured 1e-6
 
 
-def test_differential_speed_step_yaws_with_the_reaction_torque():
+@pytest.mark.parametrize("update", list(HubForceUpdate))
+def test_differential_speed_step_yaws_with_the_reaction_torque(update):
     # Angular momentum about z: Iz r - J_r sum s_i w_i, changed only by the aerodynamic torque
     # km sum s_i w_i^2, so r(t) = (km int sum s_i w_i^2 dt + J_r sum s_i (w_i - w_h)) / Iz.
+    # Held over each step (``step``) the torque is the one at the step's start: left sum.
     dw = np.array([20.0, -20.0, 20.0, -20.0])
     s = P.rotor_yaw_signs
-    with MujocoPlant(PlantOptions(**ROTORS)) as plant:
+    left = update is HubForceUpdate.STEP
+    with MujocoPlant(PlantOptions(**ROTORS, hub_force_update=update)) as plant:
         plant.reset(_state(z_m=5.0))
         plant.apply(_speeds(W_H + dw))
         integral, r_b = 0.0, []
@@ -83,20 +90,22 @@ def test_differential_speed_step_yaws_with_the_reaction_torque():
             w0 = plant.rotor_speeds_rad_s()
             x = plant.advance(1)
             w1 = plant.rotor_speeds_rad_s()
-            integral += 0.5 * (s @ w0**2 + s @ w1**2) * plant.dt_s
+            integral += (s @ w0**2 if left else 0.5 * (s @ w0**2 + s @ w1**2)) * plant.dt_s
             r_b.append(x.omega_b[2])
         expected = (
             KM * integral + RotorSpec().spin_inertia_kgm2 * s @ (w1 - W_H)
         ) / P.inertia_kgm2[2]
     assert r_b[-1] > 0.0  # rotors 1 and 3 (s = +1) faster: positive yaw
-    assert r_b[-1] == pytest.approx(expected, rel=1e-3)
+    assert r_b[-1] == pytest.approx(expected, rel=1e-4)
 
 
-def test_angular_momentum_is_conserved_with_constant_rotor_speeds():
+@pytest.mark.parametrize("update", list(HubForceUpdate))
+def test_angular_momentum_is_conserved_with_constant_rotor_speeds(update):
     # Equal rotor speeds: thrust gives no torque about the centre of mass and the rotors'
     # drag torques cancel; gravity is uniform. The tumbling vehicle's angular momentum
     # (frame plus spinning rotors) stays constant while its body rates nutate.
-    with MujocoPlant(PlantOptions(**ROTORS, drag_scale=0.0)) as plant:
+    opts = PlantOptions(**ROTORS, drag_scale=0.0, hub_force_update=update)
+    with MujocoPlant(opts) as plant:
         plant.reset(_state(z_m=5.0, omega_b=(2.0, -1.0, 0.5)))
         plant.apply(_speeds(W_H))
         m, d = plant.model, plant.data

@@ -387,3 +387,28 @@ def test_open_viewer_reports_outcome_when_viewer_exits_at_once(
     assert got_spawned is spawned
     assert message in got_message
     assert time.perf_counter() - started < 2.0
+
+
+def test_write_recording_spins_rotor_blades_and_draws_payload_when_plant_has_them(tmp_path):
+    from dataclasses import replace
+
+    base = _helix_log("nmpc", solver=True, lag_s=0.0)
+    payload = base.x[:, 0:3] - [0.0, 0.0, 0.5]
+    log = replace(base, meta={"physics_effects": ["rotors", "payload"]}, payload_pos_w=payload)
+    _write(tmp_path / "bodies.rrd", [log])
+    rec = _Recording(tmp_path / "bodies.rrd")
+    for i in range(1, 5):
+        assert f"/world/nmpc/body/blade{i}/bar" in rec.entity_paths
+    assert {"/world/nmpc/payload", "/world/nmpc/cable"} <= rec.entity_paths
+    _, quats = rec.rows("/world/nmpc/body/blade1/bar", "Transform3D:quaternion")
+    # Rotor 1 (yaw sign +1) turns clockwise: its angle after one step is -w dt (trapezoid).
+    w = log.rotor_speeds_actual_rad_s[:2, 0]
+    angle = -0.5 * (w[0] + w[1]) * 0.01
+    np.testing.assert_allclose(quats[1][0], [0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+    _, points = rec.rows("/world/nmpc/payload", "Points3D:positions")
+    np.testing.assert_allclose(points[-1][0], payload[-1], rtol=1e-6)
+
+
+def test_write_recording_has_no_blades_for_a_rigid_plant(recorded) -> None:
+    _, rec, _ = recorded
+    assert not [e for e in rec.entity_paths if "blade" in e or "payload" in e]

@@ -1,4 +1,8 @@
-"""PNG figures in the style of the paper's Fig. 4 and 5: x, y, z against time, and a 3D overlay.
+"""PNG figures in the style of the paper's Fig. 4 and 5, plus a tracking-error panel.
+
+x, y, z against time and a 3D overlay as in the paper, and the tracking error against time on
+a log scale: the position curves of good controllers lie on top of each other, the error panel
+shows who tracks better.
 
 Reads finished logs only; matplotlib runs with the non-interactive Agg backend (no display).
 """
@@ -13,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from quadsim.log import Log  # noqa: E402
 
@@ -20,11 +25,12 @@ COLOURS = {"nmpc": "tab:blue", "pd": "tab:orange", "pd_tuned": "tab:green"}
 
 
 def tracking_figure(logs: Sequence[Log], path: Path, *, title: str) -> Path:
-    """Four panels: (a) x, (b) y, (c) z against time, (d) the 3D overlay; saved as PNG."""
-    fig = plt.figure(figsize=(12, 8), dpi=110)
+    """Five panels: (a) x, (b) y, (c) z, (d) 3D overlay, (e) error norm (log); saved as PNG."""
+    fig = plt.figure(figsize=(12, 11), dpi=110)
+    grid = fig.add_gridspec(3, 2, height_ratios=(1.0, 1.0, 0.8))
     ref_log = max(logs, key=lambda log: log.n)
     for i, axis in enumerate("xyz"):
-        ax = fig.add_subplot(2, 2, i + 1)
+        ax = fig.add_subplot(grid[i // 2, i % 2])
         ax.plot(ref_log.t_s, ref_log.ref[:, i], "k--", lw=1.2, label="reference")
         for log in logs:
             ax.plot(
@@ -40,7 +46,7 @@ def tracking_figure(logs: Sequence[Log], path: Path, *, title: str) -> Path:
         ax.grid(alpha=0.3)
         if i == 0:
             ax.legend(fontsize=8)
-    ax3 = fig.add_subplot(2, 2, 4, projection="3d")
+    ax3 = fig.add_subplot(grid[1, 1], projection="3d")
     ax3.plot(*ref_log.ref[:, 0:3].T, "k--", lw=1.2, label="reference")
     for log in logs:
         ax3.plot(*log.x[:, 0:3].T, lw=1.2, label=log.controller, color=COLOURS.get(log.controller))
@@ -48,9 +54,28 @@ def tracking_figure(logs: Sequence[Log], path: Path, *, title: str) -> Path:
     ax3.set_ylabel("y (m)")
     ax3.set_zlabel("z (m)")
     ax3.set_title("(d) 3D trajectory overlay")
+    _error_panel(fig.add_subplot(grid[2, :]), logs)
     fig.suptitle(title)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def _error_panel(ax: plt.Axes, logs: Sequence[Log]) -> None:
+    """(e) ||p_ref - p|| against time, log scale (exact zeros are not drawn)."""
+    for log in logs:
+        error = np.linalg.norm(log.ref[:, 0:3] - log.x[:, 0:3], axis=1)
+        ax.semilogy(
+            log.t_s,
+            np.where(error > 0.0, error, np.nan),
+            lw=1.0,
+            label=log.controller,
+            color=COLOURS.get(log.controller),
+        )
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("||p_ref - p|| (m)")
+    ax.set_title("(e) tracking error")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)

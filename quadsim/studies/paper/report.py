@@ -303,10 +303,21 @@ def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
         "",
         mismatch_section(study),
         "",
+    ]
+    if study.fidelity:
+        from quadsim.studies.paper.fidelity import fidelity_section
+
+        parts += [
+            "## Plant fidelity",
+            "",
+            fidelity_section(study.fidelity, figures.get("fidelity")),
+        ]
+        parts.append("")
+    parts += [
         "## Figures",
         "",
     ]
-    parts += [f"![{key}]({path.name})" for key, path in figures.items()]
+    parts += [f"![{key}]({path.name})" for key, path in figures.items() if key != "fidelity"]
     for name, text in study.tuning_summaries.items():
         parts += ["", f"### tune-pd {name}", "", "```", text, "```"]
     parts += ["", "## Provenance", "", provenance_section(study), ""]

@@ -44,6 +44,7 @@ class PaperStudy:
     tuned_gain_files: dict[str, Path] = field(default_factory=dict)
     tuning_summaries: dict[str, str] = field(default_factory=dict)
     wall_s: float = 0.0
+    fidelity: list = field(default_factory=list)  # FidelityRow, see studies/paper/fidelity.py
 
     def find(self, study: str, plant: str) -> StudyRun | None:
         """The run of ``study`` on ``plant``, if it was flown."""
@@ -81,6 +82,7 @@ def run_paper_study(
     plants: Sequence[str] = PLANTS,
     tuned_gain_files: dict[str, Path] | None = None,
     include_mismatch: bool = True,
+    include_fidelity: bool = True,
     overrides: Sequence[str] = (),
     progress_factory: Callable[[str], ProgressFn | None] | None = None,
 ) -> PaperStudy:
@@ -90,6 +92,7 @@ def run_paper_study(
         plants: Which plants to fly the two paper trajectories on.
         tuned_gain_files: Per study, a gain file replacing the shipped ``pd_tuned`` gains.
         include_mismatch: Also fly the wind-and-mismatch scenario on MuJoCo.
+        include_fidelity: Also fly the plant-fidelity ladder (``fidelity.py``).
         overrides: Extra ``--set`` overrides applied to every scenario (e.g. a shorter duration).
         progress_factory: Per controller progress callbacks.
     """
@@ -112,5 +115,9 @@ def run_paper_study(
         results = run_scenario(scenario, progress_factory=label)
         doc = results_document(scenario, results)
         study.runs.append(StudyRun(name, plant, scenario, results, doc))
+    if include_fidelity:
+        from quadsim.studies.paper.fidelity import run_fidelity
+
+        study.fidelity = run_fidelity(overrides=overrides, progress_factory=progress_factory)
     study.wall_s = time.perf_counter() - started
     return study

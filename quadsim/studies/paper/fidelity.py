@@ -1,0 +1,216 @@
+"""Plant fidelity: the paper's controllers as MuJoCo's own physics is switched on.
+
+For both paper trajectories and one fast one, each controller flies the rigid plant (the
+paper's physics), then each MuJoCo-only effect alone on top of it, then all together; the
+rows say how ISE and ITAE move and whether the paper's ranking (by ISE) survives. The
+effects are added one at a time, not cumulatively, so that every rung isolates one effect
+and the last rung shows them combined (``docs/plant.md``, "Plant effects").
+
+Cost: every run is a full closed loop on MuJoCo, serial. The defaults below (2 controllers,
+30 s per paper trajectory, 20 s for the fast one, 36 runs) keep the section to a few minutes;
+``FidelityConfig`` exposes them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from quadsim.scenario.loading import load_scenario
+from quadsim.sim.loop import ProgressFn
+from quadsim.sim.runner import run_scenario
+
+MOTOR_TIME_CONSTANT_S = 0.02  # as in the shipped full-physics scenarios (docs/plant.md)
+RUNGS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("rigid", ()),
+    ("+rotors", ("rotors",)),
+    ("+rotor_aero", ("rotor_aero",)),
+    ("+ground", ("ground",)),
+    ("+payload", ("payload",)),
+    ("all", ("rotors", "rotor_aero", "ground", "payload")),
+)
+# Why each rung changes the motion: the mechanism, quoted in the sentence of each row.
+WHY = {
+    "rigid": "the paper's physics: MuJoCo reproduces the controllers' model to round-off",
+    "+rotors": "the 20 ms motor and the rotor inertia delay every thrust and torque change",
+    "+rotor_aero": "rotor drag grows with thrust and acts at the hubs, inflow opposes climbs",
+    "+ground": "the flight starts on the floor, and ground effect adds thrust near it",
+    "+payload": "0.15 kg the controllers do not know about swings under the vehicle",
+    "all": "every effect at once",
+}
+# A circle at 1 m/s (radius 2 m, 0.5 rad/s), starting on the floor under its first point.
+FAST_TRAJECTORY = (
+    "reference={kind: circle, radius_m: 2.0, angular_rate_rad_s: 0.5, altitude_m: 1.0}",
+    "initial_state.pos_w=[2.0, 0.0, 0.0]",
+    "paper=null",
+    "thresholds={}",
+)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FidelityConfig:
+    """What the ladder flies.
+
+    Attributes:
+        trajectories: Name -> (base scenario, its overrides); the fast one is a circle.
+        durations_s: Flight time per trajectory name, s.
+        controllers: Controllers of the base scenarios to fly.
+    """
+
+    trajectories: Mapping[str, tuple[str, tuple[str, ...]]] = field(
+        default_factory=lambda: {
+            "helical": ("helical", ()),
+            "lissajous": ("lissajous", ()),
+            "circle_1m_s": ("lissajous", FAST_TRAJECTORY),
+        }
+    )
+    durations_s: Mapping[str, float] = field(
+        default_factory=lambda: {"helical": 30.0, "lissajous": 30.0, "circle_1m_s": 20.0}
+    )
+    controllers: tuple[str, ...] = ("nmpc", "pd")
+
+
+@dataclass(frozen=True, slots=True)
+class FidelityRow:
+    """One controller on one rung of one trajectory (a ``results.json`` ``fidelity`` entry)."""
+
+    trajectory: str
+    effects: str
+    controller: str
+    status: str
+    ise: float
+    itae: float
+
+
+def rung_overrides(effects: Sequence[str]) -> list[str]:
+    """``--set`` strings switching exactly ``effects`` on (the plant stays MuJoCo)."""
+    sets = ["plant.kind=mujoco"] + [f"plant.{e}.enabled=true" for e in effects]
+    if "rotors" in effects:
+        sets.append(f"plant.motor_time_constant_s={MOTOR_TIME_CONSTANT_S}")
+    return sets
+
+
+def run_fidelity(
+    config: FidelityConfig | None = None,
+    *,
+    overrides: Sequence[str] = (),
+    progress_factory: Callable[[str], ProgressFn | None] | None = None,
+) -> list[FidelityRow]:
+    """Fly the ladder; ``overrides`` (``--set``) apply last, e.g. a shorter ``duration_s``."""
+    config = config or FidelityConfig()
+    rows = []
+    for name, (base, extra) in config.trajectories.items():
+        for label, effects in RUNGS:
+            sets = [*extra, f"duration_s={config.durations_s[name]}", *rung_overrides(effects)]
+            scenario = load_scenario(base, [*sets, *overrides])
+            tag = f"fidelity/{name}/{label}"
+            results = run_scenario(
+                scenario,
+                controllers=config.controllers,
+                progress_factory=(lambda c, t=tag: progress_factory(f"{t}/{c}"))
+                if progress_factory
+                else None,
+            )
+            rows += [
+                FidelityRow(name, label, r.spec.name, r.status, r.metrics.ise, r.metrics.itae)
+                for r in results
+            ]
+    return rows
+
+
+def fidelity_json(rows: Sequence[FidelityRow]) -> list[dict[str, object]]:
+    """The ``fidelity`` list of ``results.json``."""
+    return [asdict(r) for r in rows]
+
+
+def _pct(value: float, base: float) -> str:
+    return f"{100.0 * (value / base - 1.0):+.1f} %" if base > 0 else "-"
+
+
+def row_sentence(trajectory: str, label: str, rows: Sequence[FidelityRow], rigid: dict) -> str:
+    """One sentence: what changed on this rung against the rigid plant, and why."""
+    parts = []
+    for r in rows:
+        base = rigid.get(r.controller)
+        moved = "diverged" if r.status != "ok" else f"ISE {_pct(r.ise, base.ise) if base else '-'}"
+        parts.append(f"`{r.controller}` {moved}")
+    ok = [r for r in rows if r.status == "ok"]
+    best = min(ok, key=lambda r: r.ise).controller if ok else "none"
+    return f"- {trajectory}, {label}: {', '.join(parts)}; best ISE: `{best}`. Why: {WHY[label]}."
+
+
+def fidelity_section(rows: Sequence[FidelityRow], figure: Path | None = None) -> str:
+    """Markdown: table, one sentence per rung, the ranking headline, the figure."""
+    header = "| trajectory | effects | controller | status | ISE (m^2 s) | ITAE (m s^2) |"
+    table = [header, "|---|---|---|---|---|---|"]
+    table += [
+        f"| {r.trajectory} | {r.effects} | {r.controller} | {r.status} | {r.ise:.4g} | "
+        f"{r.itae:.4g} |"
+        for r in rows
+    ]
+    sentences, kept = [], []
+    for trajectory in dict.fromkeys(r.trajectory for r in rows):
+        mine = [r for r in rows if r.trajectory == trajectory]
+        rigid = {r.controller: r for r in mine if r.effects == "rigid"}
+        ranking = _ranking(rigid.values())
+        for label, _ in RUNGS:
+            rung = [r for r in mine if r.effects == label]
+            if rung:
+                sentences.append(row_sentence(trajectory, label, rung, rigid))
+                kept.append(_ranking(rung) == ranking)
+    headline = (
+        "The rigid plant's ranking by ISE survives on every rung."
+        if all(kept)
+        else f"The rigid plant's ranking by ISE changes on {kept.count(False)} of {len(kept)} "
+        "rungs (see the sentences)."
+    )
+    parts = [
+        "Each controller on the rigid plant, then with each MuJoCo-only effect alone, then all "
+        "together (`quadsim/studies/paper/fidelity.py`; effects in `docs/plant.md`). " + headline,
+        "",
+        *table,
+        "",
+        *sentences,
+    ]
+    if figure is not None:
+        parts += ["", f"![fidelity]({figure.name})"]
+    return "\n".join(parts)
+
+
+def _ranking(rows: Sequence[FidelityRow] | object) -> tuple[str, ...]:
+    ok = [r for r in rows if r.status == "ok"]  # type: ignore[attr-defined]
+    return tuple(r.controller for r in sorted(ok, key=lambda r: r.ise))
+
+
+def fidelity_figure(rows: Sequence[FidelityRow], path: Path) -> Path:
+    """ISE per rung, one panel per trajectory, one bar per controller (log scale); PNG."""
+    from quadsim.studies.paper.figures import COLOURS, plt  # matplotlib only when drawing
+
+    trajectories = list(dict.fromkeys(r.trajectory for r in rows))
+    controllers = list(dict.fromkeys(r.controller for r in rows))
+    labels = [label for label, _ in RUNGS]
+    fig, axes = plt.subplots(
+        1, len(trajectories), figsize=(5 * len(trajectories), 4), dpi=110, squeeze=False
+    )
+    ise = {(r.trajectory, r.effects, r.controller): r.ise for r in rows if r.status == "ok"}
+    width = 0.8 / max(len(controllers), 1)
+    for ax, trajectory in zip(axes[0], trajectories, strict=True):
+        for j, ctrl in enumerate(controllers):
+            vals = [ise.get((trajectory, label, ctrl), float("nan")) for label in labels]
+            xs = [i + (j - (len(controllers) - 1) / 2) * width for i in range(len(labels))]
+            ax.bar(xs, vals, width, label=ctrl, color=COLOURS.get(ctrl))
+        ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right")
+        ax.set_yscale("log")
+        ax.set_ylabel("ISE (m^2 s)")
+        ax.set_title(trajectory)
+        ax.grid(alpha=0.3, axis="y")
+    fig.axes[0].legend(fontsize=8)
+    fig.suptitle(
+        "Plant fidelity: ISE as MuJoCo's own physics is switched on (missing bar: diverged)"
+    )
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
