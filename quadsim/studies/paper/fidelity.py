@@ -125,7 +125,11 @@ def fidelity_json(rows: Sequence[FidelityRow]) -> list[dict[str, object]]:
 
 
 def _pct(value: float, base: float) -> str:
-    return f"{100.0 * (value / base - 1.0):+.1f} %" if base > 0 else "-"
+    if not base > 0:
+        return "-"
+    ratio = value / base
+    # Beyond doubling a factor reads better than thousands of per cent.
+    return f"x{ratio:.3g}" if ratio >= 2.0 else f"{100.0 * (ratio - 1.0):+.1f} %"
 
 
 def row_sentence(trajectory: str, label: str, rows: Sequence[FidelityRow], rigid: dict) -> str:
