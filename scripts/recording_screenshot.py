@@ -1,9 +1,9 @@
 """Screenshot of a whole recorded flight in the rerun viewer, for docs/ and the README.
 
-Flies ``helical_full_physics`` (NMPC and Table I PD, with the slung payload switched on so the
-cable is drawn too), records it, writes a blueprint that follows the newest time (so the
-screenshot shows the end of the flight with every trace filled in) and collapses the side
-panels, and asks the headless viewer for a screenshot::
+Flies the first 20 s of ``helical_full_physics`` (NMPC and Table I PD, with the slung payload
+switched on so the cable is drawn too; 20 s keeps the vehicles visible in the 3D view and the
+time series whole in the window), records it, opens it in a headless viewer with a blueprint
+that follows the newest time (every trace filled in to the end), and saves a screenshot::
 
     OPENBLAS_NUM_THREADS=1 python scripts/recording_screenshot.py docs/images/recording.png
 
@@ -51,7 +51,6 @@ def _screenshot(rrd: Path, rbl: Path, png: Path, *, settle_s: float, port: int =
         client.open(str(rrd))  # last, so the recording is what is shown
         time.sleep(settle_s)
         client.save_screenshot(str(png))
-        client.quit()
     finally:
         os.killpg(viewer.pid, signal.SIGTERM)  # the group we started, nothing else
         viewer.wait(timeout=10)
@@ -61,7 +60,7 @@ def main() -> None:
     """Fly, record, screenshot."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("png", type=Path)
-    parser.add_argument("--duration", type=float, default=80.0)
+    parser.add_argument("--duration", type=float, default=20.0)
     parser.add_argument("--port", type=int, default=9931, help="gRPC port of the headless viewer")
     parser.add_argument(
         "--settle", type=float, default=20.0, help="seconds to let the viewer load and draw"
