@@ -124,15 +124,19 @@ class HubForces:
             tz += x * hy - y * hx
             if rotors:
                 tz += km * sign * w * w
-        qfrc[0:6] += (
-            r00 * fx + r01 * fy + r02 * fz,
-            r10 * fx + r11 * fy + r12 * fz,
-            r20 * fx + r21 * fy + r22 * fz,
-            tx,
-            ty,
-            tz,
-        )
+        # Free joint: force rotated to the world frame, torque stays in the body frame.
+        rot = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
+        qfrc[0:6] += (*_rotate(rot, fx, fy, fz), tx, ty, tz)
         if rotors:
             qfrc[6:10] += self.motor_gain * (self.speeds - qvel[6:10])
         if self.monitor is not None:
             self.monitor.observe(data)
+
+
+def _rotate(rot: tuple[float, ...], x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Row-major 3x3 ``rot`` times (x, y, z)."""
+    return (
+        rot[0] * x + rot[1] * y + rot[2] * z,
+        rot[3] * x + rot[4] * y + rot[5] * z,
+        rot[6] * x + rot[7] * y + rot[8] * z,
+    )

@@ -27,10 +27,8 @@ from quadsim.plants import drag
 from quadsim.plants.allocation import Actuation, allocate
 from quadsim.plants.base import HubForceUpdate, MassProperties, PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
-from quadsim.plants.ground import FloorMonitor
-from quadsim.plants.hub_forces import HubForces
+from quadsim.plants.hub_setup import build_hub_forces, check_flyable
 from quadsim.plants.payload import payload_start
-from quadsim.plants.rotor_aero import split_drag
 from quadsim.plants.rotors import carry_totals_on_frame, vehicle_totals
 from quadsim.plants.variant import Layout, base_layout, build_variant
 
@@ -175,39 +173,6 @@ def _set_world(m: mujoco.MjModel, p: QuadParams, dt_s: float) -> None:
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
 
 
-def check_flyable(path: Path, props: ModelProperties, gravity_m_s2: float) -> None:
-    """Reject a file (``mass_properties: file``) whose own numbers cannot hover.
-
-    Raises:
-        ModelError: Non-positive mass or inertia, or rotors too weak to carry the weight.
-    """
-    weight = props.mass_kg * gravity_m_s2
-    if props.mass_kg <= 0.0 or min(props.inertia_kgm2) <= 0.0:
-        raise ModelError(
-            f"{path}: mass_properties file: found mass {props.mass_kg:g} kg, inertia "
-            f"{list(props.inertia_kgm2)}; needs mass > 0 and inertia > 0 in the free body"
-        )
-    if not np.all(np.isfinite(props.thrust_max_n)) or props.thrust_max_n.sum() <= weight:
-        raise ModelError(
-            f"{path}: mass_properties file: the four actuators' ctrlrange gives at most "
-            f"{props.thrust_max_n.sum():.4g} N of thrust; needs > {weight:.4g} N to carry "
-            f"{props.mass_kg:.4g} kg (set ctrlrange upper limits in N)"
-        )
-
-
-def _motor_gain(opts: PlantOptions) -> float:
-    """``J_r / tau`` at every stage; held over a step, the exact discretisation of the lag.
-
-    Held for ``dt``, the torque ``J_r (1 - exp(-dt / tau)) / dt (w_cmd - w)`` moves the speed
-    exactly as far as the first-order lag would in one step.
-    """
-    tau = max(opts.motor_time_constant_s, 1e-12)
-    j = opts.rotors.spin_inertia_kgm2
-    if opts.hub_force_update is HubForceUpdate.STAGE:
-        return j / tau
-    return j * -math.expm1(-opts.dt_s / tau) / opts.dt_s
-
-
 class MujocoPlant:
     """Flies ``models/quadrotor.xml`` (or a user MJCF) with the plant-only effects of options."""
 
@@ -232,7 +197,7 @@ class MujocoPlant:
         self._lagged = lag_s > 0.0
         self._cmd_speeds = np.zeros(4)
         self._bad = False
-        body_drag, self._hub = self._hub_forces()
+        body_drag, self._hub = build_hub_forces(self.model, self.layout, options, self._true)
         self._held = self._hub is not None and options.hub_force_update is HubForceUpdate.STEP
         if self._held:
             # Forces held over each step: body drag joins them and no callback runs at all.
@@ -279,38 +244,6 @@ class MujocoPlant:
             carry_totals_on_frame(model, layout.frame, self._true.mass_kg, self._true.inertia_kgm2)
         _set_world(model, self._true, opts.dt_s)
         return model, layout
-
-    def _hub_forces(self) -> tuple[DragParams, HubForces | None]:
-        opts, p = self.options, self._true
-        body_drag = opts.true_drag
-        effects = (opts.rotors.enabled, opts.rotor_aero.enabled, opts.ground.enabled)
-        if not any(effects):
-            return body_drag, None
-        aero_k = None
-        if opts.rotor_aero.enabled:
-            split = split_drag(body_drag, opts.rotor_aero, opts.params.hover_rotor_speed_rad_s)
-            body_drag, aero_k = split.body, np.array([split.kd, split.kd, split.kz])
-        positions = (
-            self.model.body_pos[list(self.layout.rotor_bodies)]
-            if opts.rotors.enabled
-            else (self.model.site_pos[[self.model.site(n).id for n in self.layout.rotor_sites]])
-        )
-        monitor = None
-        if opts.ground.enabled:
-            monitor = FloorMonitor(self.model, opts.ground, set(self.layout.vehicle_geoms))
-        hub = HubForces(
-            frame_id=self.layout.frame,
-            positions_b=np.array(positions),
-            kf=p.kf,
-            km=p.kf * p.yaw_moment_per_thrust_m,
-            yaw_signs=p.rotor_yaw_signs,
-            rotor_bodies=opts.rotors.enabled,
-            motor_gain=_motor_gain(opts),
-            aero_k=aero_k,
-            ground_radius_m=opts.ground.rotor_radius_m if opts.ground.enabled else None,
-            monitor=monitor,
-        )
-        return body_drag, hub
 
     def compiled_properties(self) -> ModelProperties:
         """Mass, inertia, rotors and step as the plant flies them (after the overrides)."""

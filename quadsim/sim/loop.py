@@ -101,13 +101,7 @@ def simulate(
         if stop_reason:
             rows = k  # the offending state is described in the reason, not logged
             break
-        x_meas = plant.measure()
-        buf.x_measured[k] = x_meas.to_vector()
-        buf.speeds_actual[k] = plant.rotor_speeds_rad_s()
-        buf.wind[k] = plant.wind_w
-        payload = getattr(plant, "payload_pos_w", None)  # only a MuJoCo plant with a payload
-        if payload is not None:
-            buf.payload[k], buf.has_payload = payload, True
+        x_meas = _record_plant(buf, k, plant)
         try:
             started = time.perf_counter()
             cmd = controller(float(t_grid[k]), x_meas, reference)
@@ -122,6 +116,18 @@ def simulate(
         if progress is not None and (k % report_every == 0 or k == n - 1):
             progress(k + 1, n)
     return _to_log(controller.name, t_grid, ref_table, buf, rows, kind, stop_reason, meta)
+
+
+def _record_plant(buf: _Buffers, k: int, plant: Plant) -> State:
+    """Log what the plant shows at row ``k``; return the measured state."""
+    x_meas = plant.measure()
+    buf.x_measured[k] = x_meas.to_vector()
+    buf.speeds_actual[k] = plant.rotor_speeds_rad_s()
+    buf.wind[k] = plant.wind_w
+    payload = getattr(plant, "payload_pos_w", None)  # only a MuJoCo plant with a payload
+    if payload is not None:
+        buf.payload[k], buf.has_payload = payload, True
+    return x_meas
 
 
 def _record_command(buf: _Buffers, k: int, cmd: Command, plant: Plant) -> None:

@@ -269,6 +269,15 @@ def provenance_section(study: PaperStudy) -> str:
     return "\n".join(lines)
 
 
+def _fidelity_parts(study: PaperStudy, figures: Mapping[str, Path]) -> list[str]:
+    """The "Plant fidelity" section, when the ladder was flown (``fidelity.py``)."""
+    if not study.fidelity:
+        return []
+    from quadsim.studies.paper.fidelity import fidelity_section
+
+    return ["## Plant fidelity", "", fidelity_section(study.fidelity, figures.get("fidelity")), ""]
+
+
 def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
     """The whole ``report.md``."""
     parts = [
@@ -303,17 +312,7 @@ def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
         "",
         mismatch_section(study),
         "",
-    ]
-    if study.fidelity:
-        from quadsim.studies.paper.fidelity import fidelity_section
-
-        parts += [
-            "## Plant fidelity",
-            "",
-            fidelity_section(study.fidelity, figures.get("fidelity")),
-        ]
-        parts.append("")
-    parts += [
+        *_fidelity_parts(study, figures),
         "## Figures",
         "",
     ]

@@ -1,0 +1,98 @@
+"""Setting up the MuJoCo plant's effects from the options: hub forces, body drag split, checks.
+
+Kept out of ``quadsim.plants.mujoco`` (the assembler) so each piece of the effect wiring reads
+on its own; nothing here imports MuJoCo (it only reads arrays of a compiled model).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from controllers.params import DragParams, QuadParams
+from quadsim.errors import ModelError
+from quadsim.plants.base import HubForceUpdate, PlantOptions
+from quadsim.plants.ground import FloorMonitor
+from quadsim.plants.hub_forces import HubForces
+from quadsim.plants.rotor_aero import split_drag
+
+
+def build_hub_forces(
+    model: Any, layout: Any, opts: PlantOptions, true: QuadParams
+) -> tuple[DragParams, HubForces | None]:
+    """The body drag left for the centre of mass, and the hub forces (None if none needed).
+
+    Args:
+        model: The compiled ``mujoco.MjModel``.
+        layout: Its ``quadsim.plants.variant.Layout``.
+        opts: Plant options.
+        true: The vehicle constants the plant flies.
+    """
+    body_drag = opts.true_drag
+    if not (opts.rotors.enabled or opts.rotor_aero.enabled or opts.ground.enabled):
+        return body_drag, None
+    aero_k = None
+    if opts.rotor_aero.enabled:
+        split = split_drag(body_drag, opts.rotor_aero, opts.params.hover_rotor_speed_rad_s)
+        body_drag, aero_k = split.body, np.array([split.kd, split.kd, split.kz])
+    if opts.rotors.enabled:
+        positions = model.body_pos[list(layout.rotor_bodies)]
+    else:
+        positions = model.site_pos[[model.site(n).id for n in layout.rotor_sites]]
+    monitor = None
+    if opts.ground.enabled:
+        monitor = FloorMonitor(model, opts.ground, set(layout.vehicle_geoms))
+    hub = HubForces(
+        frame_id=layout.frame,
+        positions_b=np.array(positions),
+        kf=true.kf,
+        km=true.kf * true.yaw_moment_per_thrust_m,
+        yaw_signs=true.rotor_yaw_signs,
+        rotor_bodies=opts.rotors.enabled,
+        motor_gain=motor_gain(opts),
+        aero_k=aero_k,
+        ground_radius_m=opts.ground.rotor_radius_m if opts.ground.enabled else None,
+        monitor=monitor,
+    )
+    return body_drag, hub
+
+
+def motor_gain(opts: PlantOptions) -> float:
+    """``J_r / tau`` at every stage; held over a step, the exact discretisation of the lag.
+
+    Held for ``dt``, the torque ``J_r (1 - exp(-dt / tau)) / dt (w_cmd - w)`` moves the speed
+    exactly as far as the first-order lag would in one step.
+    """
+    tau = max(opts.motor_time_constant_s, 1e-12)
+    j = opts.rotors.spin_inertia_kgm2
+    if opts.hub_force_update is HubForceUpdate.STAGE:
+        return j / tau
+    return j * -math.expm1(-opts.dt_s / tau) / opts.dt_s
+
+
+def check_flyable(path: Path, props: Any, gravity_m_s2: float) -> None:
+    """Reject a file (``mass_properties: file``) whose own numbers cannot hover.
+
+    Args:
+        path: The model file, for the message.
+        props: Its ``quadsim.plants.mujoco.ModelProperties``.
+        gravity_m_s2: Gravity the plant flies with.
+
+    Raises:
+        ModelError: Non-positive mass or inertia, or rotors too weak to carry the weight.
+    """
+    weight = props.mass_kg * gravity_m_s2
+    if props.mass_kg <= 0.0 or min(props.inertia_kgm2) <= 0.0:
+        raise ModelError(
+            f"{path}: mass_properties file: found mass {props.mass_kg:g} kg, inertia "
+            f"{list(props.inertia_kgm2)}; needs mass > 0 and inertia > 0 in the free body"
+        )
+    if not np.all(np.isfinite(props.thrust_max_n)) or props.thrust_max_n.sum() <= weight:
+        raise ModelError(
+            f"{path}: mass_properties file: the four actuators' ctrlrange gives at most "
+            f"{props.thrust_max_n.sum():.4g} N of thrust; needs > {weight:.4g} N to carry "
+            f"{props.mass_kg:.4g} kg (set ctrlrange upper limits in N)"
+        )
