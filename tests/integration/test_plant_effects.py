@@ -220,3 +220,20 @@ def test_file_that_cannot_hover_is_one_model_error(tmp_path):
     opts = PlantOptions(mass_properties=MassProperties.FILE)
     with pytest.raises(ModelError, match=r"heavy.xml: mass_properties file: .* needs > 39.2"):
         MujocoPlant(opts, model_path=_heavier_model(tmp_path, mass="4.0", ctrl_max="1.0"))
+
+
+def test_scenario_with_a_file_the_plant_cannot_fly_exits_2_with_one_line(tmp_path, capsys):
+    from quadsim.cli.main import main
+
+    path = _heavier_model(tmp_path, mass="4.0", ctrl_max="1.0")
+    args = ["scenario", "hover", "--quiet", "--set", "duration_s=1"]
+    args += ["--set", "plant.mass_properties=file", "--set", f"plant.model={path}"]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "heavy.xml" in err and "needs > 39.24 N" in err
+
+
+def test_rotors_with_file_mass_properties_is_one_model_error(tmp_path):
+    opts = PlantOptions(**ROTORS, mass_properties=MassProperties.FILE)
+    with pytest.raises(ModelError, match="rotors with mass_properties: file is not supported"):
+        MujocoPlant(opts, model_path=_heavier_model(tmp_path))
