@@ -41,12 +41,12 @@ thresholds:
   # CI guards, each an upper bound: measured on MuJoCo with rotors, rotor aero and ground
   # (this file as shipped, 2026-12-15) -> limit = measured + 5 % (regression margin; the runs
   # are deterministic to round-off).
-  nmpc.ise: 6.06                # measured 5.7707 m^2 s
-  nmpc.itae: 51.1               # measured 48.627 m s^2
-  nmpc.rmse_m: 0.283            # measured 0.2696 m
+  nmpc.ise: 6.04                # measured 5.7509 m^2 s
+  nmpc.itae: 51.1               # measured 48.62 m s^2
+  nmpc.rmse_m: 0.283            # measured 0.2691 m
   nmpc.solver.failures: 0       # measured 0
   nmpc.saturation_time_s: 0.05  # measured 0.0 s
-  pd.ise: 14.4                  # measured 13.732 m^2 s
+  pd.ise: 14.4                  # measured 13.731 m^2 s
   pd.itae: 109                  # measured 103.81 m s^2
-  pd_tuned.ise: 7.07            # measured 6.7313 m^2 s
-  pd_tuned.itae: 48.9           # measured 46.58 m s^2
+  pd_tuned.ise: 7.07            # measured 6.7303 m^2 s
+  pd_tuned.itae: 48.9           # measured 46.576 m s^2

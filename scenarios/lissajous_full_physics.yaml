@@ -44,12 +44,12 @@ thresholds:
   # CI guards, each an upper bound: measured on MuJoCo with rotors, rotor aero and ground
   # (this file as shipped, 2026-12-15) -> limit = measured + 5 % (regression margin; the runs
   # are deterministic to round-off).
-  nmpc.ise: 0.0153              # measured 0.014594 m^2 s
-  nmpc.itae: 1.22               # measured 1.1641 m s^2
-  nmpc.rmse_m: 0.0142           # measured 0.01351 m
+  nmpc.ise: 0.0153              # measured 0.014585 m^2 s
+  nmpc.itae: 1.22               # measured 1.1642 m s^2
+  nmpc.rmse_m: 0.0142           # measured 0.0135 m
   nmpc.solver.failures: 0       # measured 0
   nmpc.saturation_time_s: 0.05  # measured 0.0 s
-  pd.ise: 0.0305                # measured 0.029081 m^2 s
+  pd.ise: 0.0305                # measured 0.029082 m^2 s
   pd.itae: 18.3                 # measured 17.471 m s^2
-  pd_tuned.ise: 0.00269         # measured 0.0025647 m^2 s
+  pd_tuned.ise: 0.00269         # measured 0.0025634 m^2 s
   pd_tuned.itae: 1.33           # measured 1.2674 m s^2

@@ -37,6 +37,9 @@ class HubForces:
         yaw_signs: ``s_i``, shape (4,).
         rotor_bodies: Rotors are bodies on hinges at dofs 6-9.
         motor_gain: ``J_r / tau``, N m s/rad (rotor bodies only).
+        mid_step: Forces held over a step use the rotor speed predicted for mid-step,
+            ``w + mid_step (w_cmd - w)`` with ``mid_step = 1 - exp(-dt / 2 tau)`` (second order in
+            dt, as the per-stage evaluation is); 0 uses the speed now.
         aero_k: ``(k_d, k_d, k_z)`` per rotor, shape (3,), or None without rotor aero.
         ground_radius_m: Rotor radius for ground effect, or None without it.
         monitor: Floor contact monitor, or None without a floor.
@@ -54,6 +57,7 @@ class HubForces:
     yaw_signs: np.ndarray
     rotor_bodies: bool = False
     motor_gain: float = 0.0
+    mid_step: float = 0.0
     aero_k: np.ndarray | None = None
     ground_radius_m: float | None = None
     monitor: FloorMonitor | None = None
@@ -89,6 +93,9 @@ class HubForces:
         qvel = data.qvel
         vx, vy, vz, p, q, r = qvel[0:6].tolist()
         speeds = self.rotor_speeds(qvel).tolist()
+        if self.mid_step:
+            a = self.mid_step
+            speeds = [w + a * (c - w) for w, c in zip(speeds, self.speeds.tolist(), strict=True)]
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = data.xmat[self.frame_id].tolist()
         rotors, aero, body = self.rotor_bodies, self.aero_k is not None, self.body_drag
         radius = self.ground_radius_m

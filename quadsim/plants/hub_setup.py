@@ -53,6 +53,7 @@ def build_hub_forces(
         yaw_signs=true.rotor_yaw_signs,
         rotor_bodies=opts.rotors.enabled,
         motor_gain=motor_gain(opts),
+        mid_step=_mid_step(opts),
         aero_k=aero_k,
         ground_radius_m=opts.ground.rotor_radius_m if opts.ground.enabled else None,
         monitor=monitor,
@@ -71,6 +72,13 @@ def motor_gain(opts: PlantOptions) -> float:
     if opts.hub_force_update is HubForceUpdate.STAGE:
         return j / tau
     return j * -math.expm1(-opts.dt_s / tau) / opts.dt_s
+
+
+def _mid_step(opts: PlantOptions) -> float:
+    # Held forces (rotor bodies only) see the speed half a step ahead on the lag's exponential.
+    if not opts.rotors.enabled or opts.hub_force_update is HubForceUpdate.STAGE:
+        return 0.0
+    return -math.expm1(-0.5 * opts.dt_s / opts.motor_time_constant_s)
 
 
 def check_flyable(path: Path, props: Any, gravity_m_s2: float) -> None:

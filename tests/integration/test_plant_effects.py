@@ -78,10 +78,9 @@ def test_rotor_speed_step_has_the_motor_time_constant(update):
 def test_differential_speed_step_yaws_with_the_reaction_torque(update):
     # Angular momentum about z: Iz r - J_r sum s_i w_i, changed only by the aerodynamic torque
     # km sum s_i w_i^2, so r(t) = (km int sum s_i w_i^2 dt + J_r sum s_i (w_i - w_h)) / Iz.
-    # Held over each step (``step``) the torque is the one at the step's start: left sum.
+    # Held over a step (``step``), the torque uses the mid-step speed: the trapezoid again.
     dw = np.array([20.0, -20.0, 20.0, -20.0])
     s = P.rotor_yaw_signs
-    left = update is HubForceUpdate.STEP
     with MujocoPlant(PlantOptions(**ROTORS, hub_force_update=update)) as plant:
         plant.reset(_state(z_m=5.0))
         plant.apply(_speeds(W_H + dw))
@@ -90,7 +89,7 @@ def test_differential_speed_step_yaws_with_the_reaction_torque(update):
             w0 = plant.rotor_speeds_rad_s()
             x = plant.advance(1)
             w1 = plant.rotor_speeds_rad_s()
-            integral += (s @ w0**2 if left else 0.5 * (s @ w0**2 + s @ w1**2)) * plant.dt_s
+            integral += 0.5 * (s @ w0**2 + s @ w1**2) * plant.dt_s
             r_b.append(x.omega_b[2])
         expected = (
             KM * integral + RotorSpec().spin_inertia_kgm2 * s @ (w1 - W_H)

@@ -83,7 +83,7 @@ def test_validate_model_breaks_down_deviation_per_effect_when_set(tmp_path, caps
     assert row["effects"] == ["rotors"]
     by_name = {s["name"]: s for s in row["sequences"]}
     # Symmetric hover: rotor bodies change nothing (measured 5e-16 m); a thrust step does
-    # (measured 2.4e-3 m).
+    # (measured 1.1e-3 m).
     assert by_name["hover"]["max_position_error_m"] < 1e-9
     assert by_name["thrust_step"]["max_position_error_m"] > 1e-4
 
