@@ -62,6 +62,8 @@ class _Buffers:
         self.wrench, self.speeds, self.speeds_actual = nan(4), nan(4), nan(4)
         self.wind, self.force_est, self.estimator_ms = nan(3), nan(3), nan()
         self.delay_steps = np.zeros(n, dtype=np.int64)
+        self.payload = nan(3)
+        self.has_payload = False
         self.saturated = np.zeros((n, 4), dtype=bool)
         self.solve_ms, self.cost = nan(), nan()
         self.iterations = np.zeros(n, dtype=np.int64)
@@ -134,7 +136,10 @@ class ClosedLoop:
         k, buf = self.k, self._buf
         x_vec = self.x_true.to_vector()
         buf.x[k] = x_vec
-        reason = check_envelope(x_vec, self.ref_table[k, 0:3], self._settings)
+        # A physical end of the flight (a floor crash) is reported like a divergence.
+        reason = check_envelope(x_vec, self.ref_table[k, 0:3], self._settings) or getattr(
+            self._plant, "fault", ""
+        )
         if reason:
             self.stop(reason)  # the offending state is described in the reason, not logged
             return None
@@ -145,6 +150,9 @@ class ClosedLoop:
         buf.x_measured[k] = x_meas.to_vector()
         buf.speeds_actual[k] = plant.rotor_speeds_rad_s()
         buf.wind[k] = plant.wind_w
+        payload = getattr(plant, "payload_pos_w", None)  # only a MuJoCo plant with a payload
+        if payload is not None:
+            buf.payload[k], buf.has_payload = payload, True
         self.observed = x_meas
         return x_meas
 
@@ -347,6 +355,7 @@ def _to_log(
         force_estimated_w=buf.force_est[r],
         estimator_ms=buf.estimator_ms[r],
         delay_steps=buf.delay_steps[r],
+        payload_pos_w=buf.payload[r] if buf.has_payload else np.zeros((0, 3)),
         command_kind=kind,
         diverged_at_s=diverged_at,
         divergence_reason=stop_reason,

@@ -138,4 +138,5 @@ def _meta(scenario: Scenario, spec: ControllerSpec) -> dict[str, Any]:
         "seed": scenario.plant.seed,
         "controller_kind": spec.kind,
         "estimator": scenario.estimator.kind.value,
+        "physics_effects": list(scenario.plant.physics_effects),
     }

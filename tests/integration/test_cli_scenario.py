@@ -30,6 +30,8 @@ controllers:
 SHORT_RUN_MISSES = {
     "helical": ["nmpc.rmse_m"],
     "lissajous": ["nmpc.rmse_m"],
+    "helical_full_physics": ["nmpc.rmse_m"],
+    "lissajous_full_physics": ["nmpc.rmse_m"],
     "helical_wind_mismatch_observer": [
         "nmpc_offset_free.estimation.pos_rmse_m",
         "nmpc_offset_free.estimation.vel_rmse_m_s",

@@ -43,7 +43,19 @@ EFFECTS = {
     "wind": {"wind": {"mean_w": [1.0, 0.0, 0.0], "gust_std_m_s": [0.5, 0.5, 0.2]}, "seed": 3},
     "noise": {"noise": {"pos_m": 0.01, "vel_m_s": 0.02, "euler_rad": 0.005}, "seed": 4},
     "sensors": {"sensors": {"enabled": True}, "seed": 5},
+    "rotors": {"rotors": {"enabled": True}, "motor_time_constant_s": 0.02},
+    "rotors_stage_forces": {
+        "rotors": {"enabled": True},
+        "motor_time_constant_s": 0.02,
+        "hub_force_update": "stage",
+    },
+    "rotor_aero": {"rotor_aero": {"enabled": True}},
+    "ground": {"ground": {"enabled": True}},
+    "payload": {"payload": {"enabled": True}},
+    "mass_from_file": {"mass_properties": "file"},
 }
+# Physics only MuJoCo computes: a scenario asking the analytic plant for them is refused.
+MUJOCO_ONLY = {"rotors", "rotors_stage_forces", "rotor_aero", "ground", "payload", "mass_from_file"}
 # Log arrays that are NaN by design where they do not apply (no solver, no estimator, an
 # estimator without a force state): all NaN or all finite, never a mix.
 NOT_APPLICABLE = ("solver_cost", "force_estimated_w", "estimator_ms")
@@ -151,6 +163,8 @@ def test_every_controller_trajectory_plant_holds_the_invariants(
 @pytest.mark.parametrize("plant", list(PlantKind), ids=lambda p: p.value)
 @pytest.mark.parametrize("effect", sorted(EFFECTS))
 def test_every_plant_effect_holds_the_invariants(effect, plant, tmp_path):
+    if effect in MUJOCO_ONLY and plant is PlantKind.ANALYTIC:
+        pytest.skip("MuJoCo-only effect: the analytic plant refuses it (tests/unit/test_scenario.py)")
     path = _scenario(tmp_path, "pd", "helix", {"kind": plant.value, **EFFECTS[effect]})
     _assert_invariants(*_fly_twice(path))
 

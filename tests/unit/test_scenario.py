@@ -96,3 +96,20 @@ def test_load_scenario_reports_unknown_shipped_name():
 def test_set_override_rejects_malformed_item(tmp_path):
     with pytest.raises(ScenarioError, match="expected KEY.PATH=VALUE"):
         load_scenario(write(tmp_path, BASE), ["plant.mass_scale"])
+
+
+@pytest.mark.parametrize(
+    "override",
+    [
+        "plant.rotors.enabled=true",
+        "plant.rotor_aero.enabled=true",
+        "plant.ground.enabled=true",
+        "plant.payload.enabled=true",
+        "plant.mass_properties=file",
+    ],
+)
+def test_analytic_plant_refuses_mujoco_only_physics(override):
+    with pytest.raises(ScenarioError, match="MuJoCo-only physics"):
+        load_scenario(
+            "hover", ["plant.kind=analytic", "plant.motor_time_constant_s=0.02", override]
+        )

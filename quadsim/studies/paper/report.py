@@ -265,6 +265,15 @@ def provenance_section(study: PaperStudy) -> str:
     return "\n".join(lines)
 
 
+def _fidelity_parts(study: PaperStudy, figures: Mapping[str, Path]) -> list[str]:
+    """The "Plant fidelity" section, when the ladder was flown (``fidelity.py``)."""
+    if not study.fidelity:
+        return []
+    from quadsim.studies.paper.fidelity import fidelity_section
+
+    return ["## Plant fidelity", "", fidelity_section(study.fidelity, figures.get("fidelity")), ""]
+
+
 def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
     """The whole ``report.md``."""
     parts = [
@@ -299,6 +308,7 @@ def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
         "",
         mismatch_section(study),
         "",
+        *_fidelity_parts(study, figures),
     ]
     observer = observer_section(study)
     if observer:
@@ -307,7 +317,7 @@ def render_report(study: PaperStudy, figures: Mapping[str, Path]) -> str:
         "## Figures",
         "",
     ]
-    parts += [f"![{key}]({path.name})" for key, path in figures.items()]
+    parts += [f"![{key}]({path.name})" for key, path in figures.items() if key != "fidelity"]
     for name, text in study.tuning_summaries.items():
         parts += ["", f"### tune-pd {name}", "", "```", text, "```"]
     parts += ["", "## Provenance", "", provenance_section(study), ""]
