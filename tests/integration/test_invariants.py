@@ -164,7 +164,7 @@ def test_every_controller_trajectory_plant_holds_the_invariants(
 @pytest.mark.parametrize("effect", sorted(EFFECTS))
 def test_every_plant_effect_holds_the_invariants(effect, plant, tmp_path):
     if effect in MUJOCO_ONLY and plant is PlantKind.ANALYTIC:
-        pytest.skip("MuJoCo-only effect: the analytic plant refuses it (tests/unit/test_scenario.py)")
+        pytest.skip("MuJoCo-only: the analytic plant refuses it (tests/unit/test_scenario.py)")
     path = _scenario(tmp_path, "pd", "helix", {"kind": plant.value, **EFFECTS[effect]})
     _assert_invariants(*_fly_twice(path))
 
