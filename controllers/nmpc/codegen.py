@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -24,7 +25,7 @@ from pathlib import Path
 
 import casadi as ca
 
-CFLAGS = ("-O2", "-shared", "-fPIC")
+CFLAGS = ("-O2",)
 
 
 class CompileWarning(RuntimeWarning):
@@ -54,35 +55,69 @@ def compiled(fn: ca.Function, *, directory: str | None = None) -> tuple[ca.Funct
         ``(function, origin)``: origin is ``"cache"`` (library loaded from disk), ``"compiled"``
         (built now and stored) or ``"interpreted"`` (no compiler; ``fn`` itself, warned).
     """
-    compiler = os.environ.get("CC", "gcc")
-    if shutil.which(compiler) is None:
-        return _interpreted(fn, f"C compiler '{compiler}' not found")
-    folder = cache_dir(directory)
-    folder.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=folder) as tmp:
+    with tempfile.TemporaryDirectory() as tmp:
         gen = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
         gen.add(fn)
-        # The prefix keeps concurrent processes from writing the same file in the cwd.
+        # A private folder keeps concurrent processes from writing the same file in the cwd.
         gen.generate(tmp + os.sep)
-        source_path = Path(tmp) / f"{fn.name()}.c"
-        source = source_path.read_bytes()
-        key = hashlib.sha256(
-            b"\0".join([source, compiler.encode(), " ".join(CFLAGS).encode()])
-        ).hexdigest()[:20]
-        library = folder / f"{fn.name()}_{key}.so"
-        if library.exists():
-            return ca.external(fn.name(), str(library)), "cache"
+        source = (Path(tmp) / f"{fn.name()}.c").read_bytes()
+    library, origin = compiled_library(fn.name(), source, directory=directory)
+    if library is None:
+        return _interpreted(fn, origin)
+    return ca.external(fn.name(), str(library)), origin
+
+
+def compiled_library(
+    name: str, source: bytes, *, directory: str | None = None, flags: tuple[str, ...] = CFLAGS
+) -> tuple[Path | None, str]:
+    """Compile C ``source`` to a shared library once per machine; return its path.
+
+    Args:
+        name: Stem of the library's file name.
+        source: The C source.
+        directory: Cache directory; ``None`` uses ``cache_dir()``.
+        flags: Compiler flags; with ``-march=native`` the CPU's feature flags join the cache
+            key, so a cache shared between different machines never loads foreign code.
+
+    Returns:
+        ``(path, origin)`` with origin ``"cache"`` or ``"compiled"``; ``(None, why)`` when
+        there is no compiler or it failed.
+    """
+    compiler = os.environ.get("CC", "gcc")
+    if shutil.which(compiler) is None:
+        return None, f"C compiler '{compiler}' not found"
+    folder = cache_dir(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    parts = [source, compiler.encode(), " ".join(flags).encode()]
+    if "-march=native" in flags:
+        parts.append(_cpu_flags())
+    key = hashlib.sha256(b"\0".join(parts)).hexdigest()[:20]
+    library = folder / f"{name}_{key}.so"
+    if library.exists():
+        return library, "cache"
+    with tempfile.TemporaryDirectory(dir=folder) as tmp:
+        source_path = Path(tmp) / f"{name}.c"
+        source_path.write_bytes(source)
         partial = Path(tmp) / library.name
         result = subprocess.run(
-            [compiler, *CFLAGS, str(source_path), "-o", str(partial)],
+            [compiler, *flags, "-shared", "-fPIC", str(source_path), "-o", str(partial)],
             capture_output=True,
             text=True,
             check=False,
         )
         if result.returncode != 0:
-            return _interpreted(fn, f"{compiler} failed: {result.stderr.strip()[:500]}")
+            return None, f"{compiler} failed: {result.stderr.strip()[:500]}"
+        # Written aside and renamed: a racing process never loads a half-written library.
         os.replace(partial, library)
-    return ca.external(fn.name(), str(library)), "compiled"
+    return library, "compiled"
+
+
+def _cpu_flags() -> bytes:
+    try:
+        info = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return platform.processor().encode()
+    return next((line for line in info.splitlines() if line.startswith("flags")), "").encode()
 
 
 def _interpreted(fn: ca.Function, why: str) -> tuple[ca.Function, str]:

@@ -56,6 +56,11 @@ class NMPC:
         return self._solver.origin
 
     @property
+    def propagation(self) -> str:
+        """How the RTI propagates its sensitivities: ``c (cache|compiled)`` or ``numpy``."""
+        return getattr(self._solver, "propagation", "")
+
+    @property
     def plan(self) -> np.ndarray | None:
         """The input blocks applied last, (Nc, 4), or None before the first call."""
         return None if self._plan is None else self._plan.copy()
@@ -81,8 +86,10 @@ class NMPC:
         x0 = x.to_vector()
         if self._lag_gain:
             x0 = np.concatenate([x0, self._applied])
+        t_ref = time.perf_counter()
         samples = ref.sample(t_s + self._offsets)
         ref_rows = reference_matrix(samples.pos_w, samples.vel_w, samples.yaw_rad, float(x0[8]))
+        t_ref = time.perf_counter() - t_ref
         cold = self._plan is None
         guess = self.ocp.hover_plan() if cold else shift_plan(self._plan)
         inject = self.calls in self._injected
@@ -120,6 +127,7 @@ class NMPC:
             "solve_time_s": solve_s,
             "failures": float(self.failures),
             "not_converged": float(self.not_converged),
+            "t_reference_s": t_ref,
             **result.extras,
         }
         return Command(kind=CommandKind.WRENCH, values=plan[0].copy(), info=info)

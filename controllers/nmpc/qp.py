@@ -7,12 +7,18 @@ tracking none of them is anywhere near its bound. So only rows within ``margin``
 ``d = 0`` are passed; if the step violates a row that was left out, the row is added and the QP
 solved again. A convex QP whose relaxed optimum satisfies the left-out rows has that point as
 its optimum, so this gives the full QP's solution (to daqp's tolerance), not an approximation.
+
+The same argument, one level further: when no row is near a bound, the unconstrained step
+``-H^-1 g`` (a Cholesky solve, about 25 us here against daqp's 45-60 us of setup) is tried
+first; if it satisfies the box and every row it is the QP's solution and daqp is not called.
+In steady tracking that is every call.
 """
 
 from __future__ import annotations
 
 import daqp
 import numpy as np
+from scipy.linalg import lapack
 
 SOFT = 8  # daqp sense flag: the row may be violated (quadratic penalty) if it must
 _TOL = 1e-6  # daqp's primal feasibility tolerance: a left-out row violated by more is added
@@ -61,12 +67,16 @@ class ScreenedQP:
             in the last solve), ``solves``, ``multiplier`` (largest soft-row |lambda|).
         """
         (box_lo, box_hi), (row_lo, row_hi) = box, rows
+        include = np.minimum(row_hi, -row_lo) < self._margin
+        if not include.any():
+            step = _unconstrained_step(h, g)
+            if step is not None and self._inside(step, box, rows):
+                return step, 1, {"iterations": 0.0, "rows": 0.0, "solves": 0.0, "multiplier": 0.0}
         if not self.a.shape[0]:
             step, _, flag, info = daqp.solve(
                 h, g, self._empty, box_hi, box_lo, self._box_sense, iter_limit=self._iter_limit
             )
             return np.asarray(step), int(flag), {"iterations": float(info["iterations"])}
-        include = np.minimum(row_hi, -row_lo) < self._margin
         stats = {"iterations": 0.0, "solves": 0.0}
         for round_ in range(_ROUNDS + 1):
             if round_ == _ROUNDS:
@@ -88,6 +98,20 @@ class ScreenedQP:
         stats["multiplier"] = float(np.max(np.abs(soft_lam), initial=0.0))
         return step, int(flag), stats
 
+    def _inside(
+        self,
+        step: np.ndarray,
+        box: tuple[np.ndarray, np.ndarray],
+        rows: tuple[np.ndarray, np.ndarray],
+    ) -> bool:
+        """The step meets the box and every row (strictly: no tolerance is borrowed)."""
+        if not (np.all(step >= box[0]) and np.all(step <= box[1])):
+            return False
+        if not self.a.shape[0]:
+            return True
+        lin = self.a @ step
+        return bool(np.all(lin >= rows[0]) and np.all(lin <= rows[1]))
+
     def _solve_rows(
         self,
         h: np.ndarray,
@@ -107,3 +131,12 @@ class ScreenedQP:
             iter_limit=self._iter_limit,
         )
         return np.asarray(step), int(flag), info
+
+
+def _unconstrained_step(h: np.ndarray, g: np.ndarray) -> np.ndarray | None:
+    """``-H^-1 g`` by Cholesky (upper triangle of ``h``); None if ``h`` is not positive definite."""
+    factor, info = lapack.dpotrf(h, lower=False, clean=False)
+    if info != 0:
+        return None
+    x, info = lapack.dpotrs(factor, g, lower=False)
+    return -x if info == 0 else None

@@ -19,6 +19,7 @@ Per controller call (``docs/nmpc.md``, "RTI"):
 
 from __future__ import annotations
 
+import time
 from typing import TYPE_CHECKING
 
 import casadi as ca
@@ -33,6 +34,7 @@ from controllers.nmpc.sensitivities import (
     BoundFunction,
     Sensitivities,
     linearisation_function,
+    load_kernel,
     residual_function,
 )
 from controllers.params import DragParams, QuadParams
@@ -41,6 +43,8 @@ if TYPE_CHECKING:
     from controllers.nmpc.config import NMPCConfig
 
 _SCREEN_FRACTION = 0.1
+# Phases of a call, as ``quadsim bench`` reports them.
+PHASES = ("sensitivities", "condensing", "qp", "line_search")
 
 
 def _bind_functions(
@@ -88,7 +92,12 @@ class RTISolver:
         self._force = np.zeros(3)
         args = (self._x0, self._u, self._ref) + ((self._force,) if ocp.offset_free else ())
         self._lin, self._res, self.origin = _bind_functions(ocp, params, drag, config, args)
-        self._sens = Sensitivities(ocp, ocp.nx, self._lin.out["G"], self._jc if nb else None)
+        kernel, kernel_origin = load_kernel(config.cache_dir) if config.compile else (None, "")
+        self._sens = Sensitivities(
+            ocp, ocp.nx, self._lin.out["G"], self._jc if nb else None, kernel
+        )
+        # How the sensitivities are propagated: the C kernel, or numpy without a compiler.
+        self.propagation = "numpy" if kernel is None else f"c ({kernel_origin})"
         self._j = self._sens.j.reshape(-1, nv)  # J, (m, 4 Nc): a view refreshed by update()
         self._h = np.zeros((nv, nv))
         self._rc = np.tile(ocp.r_diag, ocp.control_horizon) * np.repeat(ocp.block_count, NU)
@@ -136,38 +145,46 @@ class RTISolver:
             The plan and diagnostics; not ``usable`` when a QP failed or the model gave
             non-finite numbers. ``cost``: the penalised objective (J when bounds hold).
         """
+        clock = time.perf_counter
         self._x0[:] = x0
         self._ref[:] = ref.ravel()
         self._force[:] = 0.0 if force_w is None else force_w
         plan = guess.ravel().copy()
         cost0 = self._ocp.state_cost0(x0, ref)
+        # Seconds per phase of this call, summed over iterations (``quadsim bench`` reports
+        # them in ms as its per-phase breakdown).
+        phases = dict.fromkeys(PHASES, 0.0)
         stats = {"qp_iterations": 0.0, "qp_exitflag": 0.0, "ls_backtracks": 0.0}
-        cost, cfg = float("nan"), self._config
+        cost, worst, cfg = float("nan"), 0.0, self._config
         for it in range(cfg.rti_cold_iterations if cold else cfg.rti_iterations):
+            t0 = clock()
             self._u[:] = plan
             self._lin.trigger()
             if not all(np.isfinite(v).all() for v in self._lin.out.values()):
                 return self._failed(guess, it, stats)
             self._sens.update()
+            t1 = clock()
             at = self._evaluate(self._lin.out, plan, cost0)
-            step, g, flag, qp_iters = self._qp(plan, inject_failure, stats)
+            h, g = self._condense(plan)
+            t2 = clock()
+            step, flag, qp_iters = self._qp(h, g, plan, inject_failure, stats)
+            t3 = clock()
             stats["qp_iterations"] += qp_iters
             stats["qp_exitflag"] = float(flag)
             if flag < 0 or not np.isfinite(step).all():
                 return self._failed(guess, it + 1, stats)
-            plan, cost, backtracks = self._line_search(plan, step, at, cost0, 2.0 * g @ step)
+            plan, cost, worst, backtracks = self._line_search(plan, step, at, cost0, 2.0 * g @ step)
             stats["ls_backtracks"] += backtracks
+            t4 = clock()
+            for name, dt in zip(PHASES, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+                phases[name] += dt
             if float(np.max(np.abs(step))) < cfg.rti_step_tol:
                 break
         if self._nb:
-            stats["bound_violation"] = self._worst_violation(plan)
+            stats["bound_violation"] = worst  # of the plan the line search kept
+        stats.update({f"t_{name}_s": dt for name, dt in phases.items()})
         plan = plan.reshape(self._ocp.control_horizon, NU)
         return SolveResult(plan, int(SolverStatus.OK), True, it + 1, cost, stats)
-
-    def _worst_violation(self, plan: np.ndarray) -> float:
-        self._u[:] = plan  # the line search may have kept an earlier trial than the last
-        self._res.trigger()
-        return float(np.max(np.abs(self._res.out["c"]) - self._limits, initial=0.0))
 
     def _evaluate(
         self, out: dict[str, np.ndarray], plan: np.ndarray, cost0: float
@@ -181,15 +198,22 @@ class RTISolver:
         excess = np.maximum(np.abs(out["c"]) - self._limits, 0.0)
         return cost, float(excess.sum()), float(excess.max())
 
-    def _qp(
-        self, plan: np.ndarray, inject_failure: bool, stats: dict[str, float]
-    ) -> tuple[np.ndarray, np.ndarray, int, int]:
+    def _condense(self, plan: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Half the cost's Hessian and gradient: J^T J + Rc, J^T r + Rc (U - u_h)."""
         r, j = self._lin.out["r"], self._j
         h = self._h
         np.matmul(j.T, j, out=h)
         h.flat[:: h.shape[0] + 1] += self._h_diag
-        # Half the cost's gradient and Hessian: J^T r + Rc (U - u_h), J^T J + Rc.
-        g = r @ j + self._rc * (plan - self._u_hover)
+        return h, r @ j + self._rc * (plan - self._u_hover)
+
+    def _qp(
+        self,
+        h: np.ndarray,
+        g: np.ndarray,
+        plan: np.ndarray,
+        inject_failure: bool,
+        stats: dict[str, float],
+    ) -> tuple[np.ndarray, int, int]:
         lower, upper = self._u_min - plan, self._u_max - plan
         if inject_failure:
             lower, upper = upper + 1.0, lower
@@ -210,7 +234,7 @@ class RTISolver:
         if self._nb and flag >= 0:
             # QP multipliers are for half the cost; twice them is comparable to the penalty mu.
             stats["bound_multiplier"] = 2.0 * info["multiplier"]
-        return step, g, flag, int(info["iterations"])
+        return step, flag, int(info["iterations"])
 
     def _line_search(
         self,
@@ -219,8 +243,8 @@ class RTISolver:
         at: tuple[float, float, float],
         cost0: float,
         slope: float,
-    ) -> tuple[np.ndarray, float, float]:
-        """Backtracking on the penalised objective; returns plan, merit and backtracks.
+    ) -> tuple[np.ndarray, float, float, float]:
+        """Backtracking on the penalised merit: plan, merit, worst bound violation, backtracks.
 
         A full Gauss-Newton step far from the optimum (the 3 m step) can overshoot the
         nonlinear prediction. A trial is accepted on Armijo for the merit ``J + mu * L1
@@ -240,7 +264,7 @@ class RTISolver:
             merit_slope = min(slope + self._mu * (float(excess) - viol_at), 0.0)
         by_cost = slope < 0.0 and worst_at <= cfg.ls_bound_tol
         alpha = 1.0
-        best = (plan, merit_at)
+        best = (plan, merit_at, worst_at)
         for backtracks in range(cfg.ls_max_backtracks + 1):
             # daqp meets bounds to its primal tolerance (1e-6); clip so commands are exact.
             trial = np.clip(plan + alpha * step, self._u_min, self._u_max)
@@ -256,11 +280,11 @@ class RTISolver:
                     and cost <= cost_at + cfg.ls_armijo * alpha * slope
                 )
             ):
-                return trial, merit, float(backtracks)
+                return trial, merit, worst, float(backtracks)
             if np.isfinite(merit) and merit < best[1]:
-                best = (trial, merit)
+                best = (trial, merit, worst)
             alpha *= 0.5
-        return best[0], best[1], float(cfg.ls_max_backtracks + 1)
+        return (*best, float(cfg.ls_max_backtracks + 1))
 
     def _failed(self, guess: np.ndarray, iterations: int, stats: dict[str, float]) -> SolveResult:
         return SolveResult(guess, int(SolverStatus.FAILED), False, iterations, float("nan"), stats)

@@ -94,6 +94,12 @@ def _overrides(args: argparse.Namespace) -> dict:
     return overrides
 
 
+def _phase_line(phases: dict) -> str:
+    """Median ms of each phase of a call (the next regression shows where it is)."""
+    parts = [f"{name} {d['median']:.3f}" for name, d in phases.items()]
+    return "phases, median ms: " + ", ".join(parts)
+
+
 def format_table(result: dict) -> str:
     """Human-readable summary of ``bench`` output."""
     lines = [f"plant={result['plant']} duration={result['duration_s']} s"]
@@ -119,6 +125,7 @@ def format_table(result: dict) -> str:
                     f"{'':<10} {mode:<6} stopped at {s['diverged_at_s']:.2f} s: "
                     f"{s['divergence_reason']}"
                 )
+            lines.append(f"{'':<10} {mode:<6} {_phase_line(s.get('phases_ms', {}))}")
         if "ise_rel_diff_rti_vs_ipopt" in per_mode:
             lines.append(
                 f"{name:<10} ISE rti vs ipopt: {100 * per_mode['ise_rel_diff_rti_vs_ipopt']:+.3f} %"

@@ -42,6 +42,9 @@ class ModeRun:
         wall_s: Whole-run wall time, s.
         build_s: Controller construction time (includes compiling or loading code), s.
         code_origin: How the solver's code was obtained (cache, compiled, interpreted).
+        propagation: How the RTI propagates its sensitivities (``c (...)`` or ``numpy``).
+        phases_ms: Per call, ms, by phase (``PHASES``): the horizon's reference, the
+            sensitivities, condensing, the QP, the line search, and the rest of the call.
     """
 
     mode: str
@@ -52,6 +55,8 @@ class ModeRun:
     wall_s: float
     build_s: float
     code_origin: str
+    propagation: str
+    phases_ms: dict[str, np.ndarray]
 
     @property
     def call_ms(self) -> np.ndarray:
@@ -111,21 +116,33 @@ class _TimedPlant:
         return getattr(self._plant, name)
 
 
-class _FallbackRecorder:
-    """Delegates to the NMPC and records each call's ``fallback`` flag (not in the log)."""
+# A controller call, split into phases (``t_<phase>_s`` in the command's info; "rest" is the
+# call's time minus the others: Python around them, the fallback logic, the command).
+PHASES = ("reference", "sensitivities", "condensing", "qp", "line_search", "rest")
+
+
+class _CallRecorder:
+    """Delegates to the NMPC and records each call's ``fallback`` flag and phase times."""
 
     def __init__(self, ctrl: NMPC) -> None:
         self._ctrl = ctrl
         self.name = ctrl.name
         self.fallback: list[bool] = []
+        self.phases: list[list[float]] = []
 
     def reset(self, x0: State) -> None:
         self.fallback.clear()
+        self.phases.clear()
         self._ctrl.reset(x0)
 
     def __call__(self, t_s: float, x: State, ref: Trajectory) -> Command:
+        started = time.perf_counter()
         cmd = self._ctrl(t_s, x, ref)
-        self.fallback.append(bool(cmd.info.get("fallback", 0.0)))
+        total = time.perf_counter() - started
+        info = cmd.info
+        self.fallback.append(bool(info.get("fallback", 0.0)))
+        parts = [info.get(f"t_{name}_s", 0.0) for name in PHASES[:-1]]
+        self.phases.append([*parts, total - sum(parts)])
         return cmd
 
 
@@ -167,7 +184,7 @@ def run_mode(
     ctrl = NMPC(cfg, options.params, options.drag)
     build_s = time.perf_counter() - t0
     plant = _TimedPlant(make_plant(plant_kind, options))
-    recorder = _FallbackRecorder(ctrl)
+    recorder = _CallRecorder(ctrl)
     settings = LoopSettings(duration_s=duration_s, control_period_s=cfg.ts_s, substeps=substeps)
     start = time.perf_counter()
     try:
@@ -184,7 +201,14 @@ def run_mode(
         wall_s=wall_s,
         build_s=build_s,
         code_origin=ctrl.code_origin,
+        propagation=ctrl.propagation,
+        phases_ms=_phases_ms(recorder.phases[: log.n]),
     )
+
+
+def _phases_ms(rows: list[list[float]]) -> dict[str, np.ndarray]:
+    table = np.array(rows, dtype=float).reshape(-1, len(PHASES)) * 1e3
+    return {name: table[:, i] for i, name in enumerate(PHASES)}
 
 
 def summarize(run: ModeRun, duration_s: float) -> dict:
@@ -212,6 +236,9 @@ def summarize(run: ModeRun, duration_s: float) -> dict:
         "wall_s": run.wall_s,
         "build_s": run.build_s,
         "code_origin": run.code_origin,
+        "propagation": run.propagation,
+        # Added with issue 15: where a call's time goes (first, cold call excluded).
+        "phases_ms": {name: distribution(v[1:]) for name, v in run.phases_ms.items()},
     }
 
 

@@ -10,6 +10,7 @@ from controllers.nmpc.sensitivities import (
     BoundFunction,
     Sensitivities,
     linearisation_function,
+    load_kernel,
     residual_function,
 )
 from controllers.params import DragParams, QuadParams
@@ -43,7 +44,8 @@ def _reference_jacobians(ocp, params, drag, extra, args):
     ],
     ids=["default", "bare", "terminal+rates", "offset_free+actuator"],
 )
-def test_sensitivities_match_casadi_jacobian(config):
+@pytest.mark.parametrize("path", ["c-kernel", "numpy"])
+def test_sensitivities_match_casadi_jacobian(config, path, tmp_path):
     params, drag = QuadParams(), DragParams()
     ocp = TrackingOCP.from_config(config, params)
     rng = np.random.default_rng(0)
@@ -56,7 +58,11 @@ def test_sensitivities_match_casadi_jacobian(config):
 
     lin = BoundFunction(linearisation_function(ocp, casadi_step(ocp, params, drag), extra), args)
     jc = np.zeros((nb, nv))
-    sens = Sensitivities(ocp, ocp.nx, lin.out["G"], jc if nb else None)
+    kernel = None
+    if path == "c-kernel":
+        kernel, origin = load_kernel(str(tmp_path))
+        assert kernel is not None, origin
+    sens = Sensitivities(ocp, ocp.nx, lin.out["G"], jc if nb else None, kernel)
     for _ in range(2):  # a second update from new inputs overwrites every entry
         lin.trigger()
         sens.update()
