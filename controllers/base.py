@@ -107,7 +107,11 @@ class ReferenceSamples:
 
 @runtime_checkable
 class Trajectory(Protocol):
-    """A reference with analytic derivatives, evaluated on arrays of times."""
+    """A reference with analytic derivatives, evaluated on arrays of times.
+
+    ``sample`` must be a pure function of the times (the same times give the same samples):
+    controllers may sample ahead once and reuse the values (the NMPC's horizon does).
+    """
 
     def sample(self, t_s: np.ndarray) -> ReferenceSamples:
         """Evaluate at times ``t_s`` (s, shape (n,))."""

@@ -17,7 +17,13 @@ import numpy as np
 
 from controllers.base import Command, CommandKind, SolverStatus, State, Trajectory
 from controllers.nmpc.config import Fallback, NMPCConfig, SolverMode
-from controllers.nmpc.problem import SolveResult, TrackingOCP, reference_matrix, shift_plan
+from controllers.nmpc.problem import (
+    HorizonSamples,
+    SolveResult,
+    TrackingOCP,
+    reference_matrix,
+    shift_plan,
+)
 from controllers.params import DragParams, QuadParams
 
 
@@ -43,7 +49,7 @@ class NMPC:
         t0 = time.perf_counter()
         self._solver = SolverClass(self.ocp, self.params, self.drag, self.config)
         self.build_time_s = time.perf_counter() - t0
-        self._offsets = self.config.ts_s * np.arange(self.ocp.horizon + 1)
+        self._horizon_ref = HorizonSamples(self.config.ts_s, self.ocp.horizon)
         tau = self.config.actuator_time_constant_s
         # Exact discretisation of the nominal lag over one period, for the thrust states.
         self._lag_gain = 1.0 - np.exp(-self.config.ts_s / tau) if tau > 0.0 else 0.0
@@ -87,8 +93,8 @@ class NMPC:
         if self._lag_gain:
             x0 = np.concatenate([x0, self._applied])
         t_ref = time.perf_counter()
-        samples = ref.sample(t_s + self._offsets)
-        ref_rows = reference_matrix(samples.pos_w, samples.vel_w, samples.yaw_rad, float(x0[8]))
+        pos_w, vel_w, yaw_rad = self._horizon_ref.at(ref, t_s)
+        ref_rows = reference_matrix(pos_w, vel_w, yaw_rad, float(x0[8]))
         t_ref = time.perf_counter() - t_ref
         cold = self._plan is None
         guess = self.ocp.hover_plan() if cold else shift_plan(self._plan)

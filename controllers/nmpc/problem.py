@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from controllers.base import Trajectory
 from controllers.model import NU, NX, dynamics, rk4_step
 from controllers.params import DragParams, QuadParams
 
@@ -212,6 +213,50 @@ def reference_matrix(
     turns = np.round((yaw_now_rad - yaw[0]) / (2.0 * math.pi))
     out[:, 8] = yaw + 2.0 * math.pi * turns
     return out
+
+
+class HorizonSamples:
+    """The reference over the horizon, sampled for many control steps at once.
+
+    Sampling 51 times per call costs tens of microseconds of numpy overhead; a trajectory is a
+    pure function of time (``controllers.base.Trajectory``), so ``chunk`` calls' worth is
+    sampled on the control grid ``k ts`` once and sliced. A time off that grid, or another
+    trajectory, is sampled directly.
+
+    Args:
+        ts_s: The prediction step, s.
+        horizon: N; a call needs N + 1 samples from its own time on.
+        chunk: Control steps sampled ahead at once.
+    """
+
+    def __init__(self, ts_s: float, horizon: int, chunk: int = 1000) -> None:
+        self._ts, self._n, self._chunk = ts_s, horizon, chunk
+        self._offsets = ts_s * np.arange(horizon + 1)
+        self._trajectory: object | None = None
+        self._k0, self._samples = 0, None
+
+    def at(self, trajectory: Trajectory, t_s: float) -> tuple[np.ndarray, ...]:
+        """``(pos_w, vel_w, yaw_rad)`` at ``t_s + k ts``, k = 0..N."""
+        k = t_s / self._ts
+        ki = round(k)
+        if abs(k - ki) > 1e-9 or ki < 0:
+            s = trajectory.sample(t_s + self._offsets)
+            return s.pos_w, s.vel_w, s.yaw_rad
+        first = ki - self._k0
+        cached = self._samples
+        if (
+            trajectory is not self._trajectory
+            or cached is None
+            or first < 0
+            or first + self._n >= cached[0].shape[0]
+        ):
+            grid = (ki + np.arange(self._chunk + self._n + 1)) * self._ts
+            s = trajectory.sample(grid)
+            self._trajectory, self._k0 = trajectory, ki
+            self._samples = cached = (s.pos_w, s.vel_w, s.yaw_rad)
+            first = 0
+        rows = slice(first, first + self._n + 1)
+        return cached[0][rows], cached[1][rows], cached[2][rows]
 
 
 def shift_plan(plan: np.ndarray) -> np.ndarray:

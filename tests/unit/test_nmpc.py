@@ -312,3 +312,20 @@ def test_missing_compiler_falls_back_to_the_interpreter(monkeypatch, tmp_path, r
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert slow(0.0, x, ref).values == pytest.approx(rti(0.0, x, ref).values, abs=1e-9)
+
+
+def test_horizon_samples_equal_direct_sampling_on_and_off_the_grid():
+    from controllers.nmpc.problem import HorizonSamples
+
+    cache = HorizonSamples(0.01, 50, chunk=7)
+    helix = Helix()
+    for t in (0.0, 0.01, 0.05, 0.07, 0.08, 3.0, 0.005, 2.99):  # refills, a jump back, off-grid
+        pos, vel, yaw = cache.at(helix, t)
+        direct = helix.sample(t + 0.01 * np.arange(51))
+        np.testing.assert_allclose(pos, direct.pos_w, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(vel, direct.vel_w, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(yaw, direct.yaw_rad, rtol=0, atol=1e-12)
+    other = Helix(radius_m=1.0)
+    assert cache.at(other, 0.02)[0][0, 0] == pytest.approx(
+        other.sample(np.array([0.02])).pos_w[0, 0]
+    )
