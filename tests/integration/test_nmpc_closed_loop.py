@@ -141,3 +141,17 @@ def test_bench_command_writes_json(tmp_path, capsys):
 
 def test_bench_command_rejects_unknown_mode():
     assert main(["bench", "--modes", "mpc"]) == 2
+
+
+def test_bench_summary_splits_each_call_into_its_phases():
+    from quadsim.studies.bench import PHASES, summarize
+
+    run = run_mode("rti", Helix(), 0.5)
+    summary = summarize(run, 0.5)
+    assert set(summary["phases_ms"]) == set(PHASES)
+    assert summary["propagation"].startswith(("c (", "numpy"))
+    # The phases add up to the call: "rest" is what the others leave, never negative.
+    total = sum(run.phases_ms[name] for name in PHASES)
+    np.testing.assert_allclose(total[1:], run.call_ms[1:], rtol=0.05, atol=0.05)
+    assert all(run.phases_ms[name].min() >= 0.0 for name in PHASES if name != "rest")
+    assert summary["phases_ms"]["sensitivities"]["median"] > 0.0
