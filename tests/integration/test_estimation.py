@@ -50,6 +50,8 @@ def _error(log, ekf):
     return err
 
 
+# slow: a long run for the chi-square statistics (about 5 s); the EKF's other tests are fast.
+@pytest.mark.slow
 @pytest.mark.nmpc
 def test_nees_within_chi_square_bounds_with_known_noise():
     # Plant = filter model (analytic, nominal constants), sensor noise = the filter's R.

@@ -144,6 +144,8 @@ def test_sweep_records_a_run_that_raises_and_goes_on(sweep_file, tmp_path, capsy
     assert "errors 50%" in (tmp_path / "out" / "summary.md").read_text()
 
 
+# slow: two sweeps (about 4 s); test_faults kills and resumes a real sweep in the fast suite.
+@pytest.mark.slow
 def test_sweep_resume_runs_every_run_exactly_once_when_interrupted(sweep_file, tmp_path):
     out = tmp_path / "out"
     assert sweep(sweep_file, out, "--limit", "2") == 0

@@ -37,6 +37,8 @@ def test_validate_model_passes_and_writes_json_when_shipped_model(tmp_path, caps
     assert names == ["hover", "thrust_step", "roll_pulse", "pitch_pulse", "yaw_pulse", "random"]
 
 
+# slow: a second full validation (about 3 s); the shipped-model run stays fast.
+@pytest.mark.slow
 def test_validate_model_fails_with_exit_1_when_integrator_is_first_order(tmp_path, capsys):
     path = tmp_path / "euler.xml"
     path.write_text(
@@ -88,6 +90,9 @@ def test_validate_model_breaks_down_deviation_per_effect_when_set(tmp_path, caps
     assert by_name["thrust_step"]["max_position_error_m"] > 1e-4
 
 
+# slow: validation with the per-effect breakdown of a scenario (about 5 s); --set effects are
+# covered fast by test_validate_model_breaks_down_deviation_per_effect_when_set.
+@pytest.mark.slow
 def test_validate_model_takes_the_plant_section_of_a_scenario(tmp_path):
     out = tmp_path / "check.json"
     assert main(["validate-model", "--scenario", "helical_full_physics", "--json", str(out)]) == 0

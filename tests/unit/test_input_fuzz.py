@@ -37,6 +37,10 @@ from quadsim.scenario.loading import Scenario, load_scenario
 from quadsim.sim.runner import scenario_plant
 from quadsim.sweep.spec import expand, load_sweep
 
+# slow: 400 examples per property (about 30 s); CI runs it with every test. The fast suite
+# keeps the reader and schema covered through the broken-input corpus (test_broken_inputs).
+pytestmark = pytest.mark.slow
+
 MAX_EXAMPLES = 400
 HANG_S = 20
 

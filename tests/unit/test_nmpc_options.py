@@ -72,7 +72,11 @@ def test_offset_free_leans_against_a_known_force():
     np.testing.assert_allclose(commands[False], params.hover_wrench, atol=1e-6)
 
 
-@pytest.mark.parametrize("solver", ["rti", "ipopt"])
+@pytest.mark.parametrize(
+    # slow: IPOPT at every step (about 6 s); the RTI run keeps the loop in the fast suite.
+    "solver",
+    ["rti", pytest.param("ipopt", marks=pytest.mark.slow)],
+)
 def test_offset_free_actuator_aware_closed_loop_with_the_ekf(solver):
     # The whole chain in both solver modes: EKF force estimate -> State.force_w -> the
     # compiled problem's parameter, with thrust states, on the lagged and heavier plant.
