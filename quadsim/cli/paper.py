@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 
 from quadsim.analysis.report import render
 from quadsim.analysis.results import write_json
 from quadsim.cli.outputs import require_writable
 from quadsim.cli.progress import terminal_progress
+from quadsim.errors import ScenarioError
+from quadsim.studies.paper.flights import Executor
 from quadsim.studies.paper.published import published_columns
 from quadsim.studies.paper.report import render_report
 from quadsim.studies.paper.study import PLANTS, PaperStudy, run_paper_study, tune_pd_gains
+from quadsim.sweep.executors import default_workers
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -45,6 +49,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="KEY.PATH=VALUE",
         help="override applied to every scenario (e.g. duration_s=10 for a quick look)",
     )
+    p.add_argument(
+        "--workers",
+        type=int,
+        help="processes flying the runs in parallel (1: one after another here); default: cores",
+    )
+    p.add_argument("--executor", choices=("local", "dask"), default="local")
+    p.add_argument(
+        "--address", help="Dask scheduler to connect to (tcp://host:8786); default: start one here"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=run)
 
@@ -52,8 +65,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Fly, then write report.md, results.json, figures and recordings into ``--out``."""
     plants = PLANTS if args.plant == "both" else (args.plant,)
+    workers = default_workers() if args.workers is None else args.workers
+    if workers < 1:
+        raise ScenarioError(f"--workers must be >= 1, got {workers}")
+    if args.address and args.executor != "dask":
+        raise ScenarioError("--address needs --executor dask")
     out: Path = args.out
     require_writable(out, option="--out")
+    started = time.perf_counter()
     tuned: dict[str, Path] = {}
     summaries: dict[str, str] = {}
     if args.tune:
@@ -66,14 +85,25 @@ def run(args: argparse.Namespace) -> int:
         include_fidelity=not args.no_fidelity,
         overrides=args.set,
         progress_factory=lambda label: terminal_progress(label, enabled=not args.quiet),
+        workers=workers,
+        executor=Executor(args.executor),
+        address=args.address,
+        overall=terminal_progress(f"paper, {workers} workers", enabled=not args.quiet),
     )
     study.tuning_summaries = summaries
+    drawn = time.perf_counter()
     figures = _figures(study, out)
     (out / "report.md").write_text(render_report(study, figures))
     write_json(_results(study), out / "results.json")
+    recorded = time.perf_counter()
     if not args.no_record:
         _recordings(study, out)
-    print(f"wrote {out / 'report.md'} ({study.wall_s:.0f} s of flight computation)")
+    now = time.perf_counter()
+    print(
+        f"wrote {out / 'report.md'} in {now - started:.0f} s: flights {study.wall_s:.0f} s "
+        f"({workers} workers, {args.executor}), figures and report {recorded - drawn:.0f} s, "
+        f"recordings {now - recorded:.0f} s"
+    )
     diverged = [
         f"{r.study}/{r.plant}/{n}"
         for r in study.runs

@@ -11,6 +11,9 @@ dispatcher while at least one model is registered, looks the model up by identit
 receives the very Python objects that ``mj_step`` got), hands unknown models to whatever callback
 was installed before, and restores that callback when the last registration goes away.
 Compile models inside ``callback_suspended()`` while plants are alive.
+
+Isotropic drag in still air needs no callback at all: ``damping_reproduces`` says when
+MuJoCo's own joint damping computes the same forces bit for bit, and the plant then uses it.
 """
 
 from __future__ import annotations
@@ -23,8 +26,47 @@ import mujoco
 import numpy as np
 
 from controllers.params import DragParams
+from quadsim.plants.base import WindSpec
 
 PassiveCallback = Callable[[mujoco.MjModel, mujoco.MjData], None]
+
+# Tests switch this off to fly the same drag through the Python callback and compare.
+NATIVE_DAMPING = True
+
+
+def damping_reproduces(m: mujoco.MjModel, body_drag: DragParams, wind: WindSpec) -> bool:
+    """Whether MuJoCo's own dof damping gives exactly the drag callback's forces.
+
+    The callback adds ``-c (v - wind)`` (world-frame linear, isotropic ``c``) and ``-c_rot w``
+    (body rates) to ``qfrc_passive``; MuJoCo's damper adds ``-dof_damping * qvel`` to the same
+    vector before any callback. They agree to the last bit when: the wind is zero for the whole
+    flight (``v - 0`` is ``v``), the linear coefficients are equal (so the body rotation
+    cancels), the integrator is RK4 (explicit; Euler and the implicit integrators treat damping
+    implicitly), the free joint has no damping, stiffness or armature of its own and no other
+    passive force (fluid, gravity compensation) shares the sum, whose rounding would then
+    differ. ``docs/plant.md``, "Drag".
+    """
+    lin = body_drag.linear_n_s_m
+    return (
+        NATIVE_DAMPING
+        and all(v == 0.0 for v in (*wind.mean_w, *wind.gust_std_m_s))
+        and lin[0] == lin[1] == lin[2]
+        and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+        and m.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+        and int(m.jnt_dofadr[0]) == 0
+        and not np.any(m.dof_damping[0:6])
+        and not np.any(m.dof_armature[0:6])
+        and not np.any(m.jnt_stiffness)
+        and m.opt.density == 0.0
+        and m.opt.viscosity == 0.0
+        and not np.any(m.body_gravcomp)
+    )
+
+
+def set_free_joint_damping(m: mujoco.MjModel, body_drag: DragParams) -> None:
+    """Write the drag coefficients as the free joint's damping (dofs 0-2 world, 3-5 body)."""
+    m.dof_damping[0:3] = body_drag.linear_n_s_m
+    m.dof_damping[3:6] = body_drag.rotational_nm_s_rad
 
 
 @dataclass(slots=True, eq=False)

@@ -210,6 +210,10 @@ class MujocoPlant:
             # Forces held over each step: body drag joins them and no callback runs at all.
             self._hub.body_drag = (body_drag.linear_n_s_m, body_drag.rotational_nm_s_rad)
             body_drag = DragParams(linear_n_s_m=(0.0, 0.0, 0.0))
+        if self._hub is None and drag.damping_reproduces(self.model, body_drag, options.wind):
+            # The same -C v in C: no Python callback on each of RK4's four force evaluations.
+            drag.set_free_joint_damping(self.model, body_drag)
+            body_drag = DragParams(linear_n_s_m=(0.0, 0.0, 0.0))
         has_drag = any(c != 0.0 for c in (*body_drag.linear_n_s_m, *body_drag.rotational_nm_s_rad))
         extra = None if self._held else self._hub
         needs_callback = has_drag or extra is not None

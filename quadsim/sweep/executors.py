@@ -1,5 +1,8 @@
 """Running sweep units: the worker function and the two executor adapters (process pool, Dask).
 
+``map_local`` and ``map_dask`` run any module-level function over picklable items (``quadsim
+paper`` flies its runs through them too); ``run_local`` and ``run_dask`` are the sweep's use.
+
 A unit travels as plain data; ``run_unit`` builds the scenario, plant and controllers inside the
 worker, so MuJoCo models and compiled CasADi functions never cross a process boundary. Results
 come back as table rows and are written by the caller as each unit finishes
@@ -15,7 +18,7 @@ import multiprocessing
 import os
 import threading
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
@@ -29,10 +32,11 @@ from quadsim.sweep.spec import WorkUnit
 
 Row = dict[str, Any]
 RowsFn = Callable[[WorkUnit, list[Row]], None]
+DoneFn = Callable[[Any, Future], None]
 
 # MuJoCo's passive (drag) callback is process-global: two runs in threads of one process would
 # share it, so a multi-threaded Dask worker runs its units one at a time.
-_RUN_LOCK = threading.Lock()
+RUN_LOCK = threading.Lock()
 
 
 def run_unit(unit: WorkUnit) -> list[Row]:
@@ -44,7 +48,7 @@ def run_unit(unit: WorkUnit) -> list[Row]:
     Returns:
         Rows with the keys of ``unit_row`` plus the flat metrics of the scenario JSON entry.
     """
-    with _RUN_LOCK:
+    with RUN_LOCK:
         started = time.perf_counter()
         try:
             scenario = load_scenario(unit.scenario, unit.overrides)
@@ -111,21 +115,61 @@ def warm_up(scenario: Scenario, controllers: Sequence[str]) -> None:
 
 def run_local(units: Sequence[WorkUnit], *, workers: int, on_rows: RowsFn) -> int:
     """Run units on a local process pool; returns how many units were lost to dead workers."""
-    # forkserver/spawn: workers never inherit a parent's MuJoCo or CasADi state through fork.
-    method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method))
-    try:
-        futures = {pool.submit(run_unit, unit): unit for unit in units}
-        return _drain(as_completed(futures), futures, on_rows)
-    finally:
-        # On Ctrl-C: drop what has not started; in-flight runs end with the interrupted workers.
-        pool.shutdown(wait=False, cancel_futures=True)
+    done = _RowsOrLost(on_rows)
+    map_local(run_unit, units, workers=workers, on_done=done)
+    return done.lost
 
 
 def run_dask(
     units: Sequence[WorkUnit], *, workers: int, address: str | None, on_rows: RowsFn
 ) -> int:
     """Run units on a Dask cluster at ``address``, or on a local one of ``workers`` processes."""
+    # The key is the run_id: a resubmitted unit (lost worker) is the same task, not a copy.
+    done = _RowsOrLost(on_rows)
+    map_dask(
+        run_unit,
+        units,
+        workers=workers,
+        address=address,
+        on_done=done,
+        key=lambda unit: f"quadsim-run-{unit.run_id}",
+    )
+    return done.lost
+
+
+def map_local(
+    fn: Callable[[Any], Any], items: Sequence[Any], *, workers: int, on_done: DoneFn
+) -> None:
+    """``fn(item)`` for every item on a local process pool; ``on_done(item, future)`` as each ends.
+
+    ``fn`` must be a module-level function and the items picklable; ``on_done`` reads the
+    result (or the exception) from the future, in the parent process.
+    """
+    # forkserver/spawn: workers never inherit a parent's MuJoCo or CasADi state through fork.
+    method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method))
+    try:
+        futures = {pool.submit(fn, item): item for item in items}
+        for future in as_completed(futures):
+            on_done(futures[future], future)
+    finally:
+        # On Ctrl-C: drop what has not started; in-flight runs end with the interrupted workers.
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def map_dask(
+    fn: Callable[[Any], Any],
+    items: Sequence[Any],
+    *,
+    workers: int,
+    address: str | None,
+    on_done: DoneFn,
+    key: Callable[[Any], str] | None = None,
+) -> None:
+    """As ``map_local`` on a Dask cluster at ``address``, or a local one of ``workers`` processes.
+
+    ``key(item)`` names each task (a resubmitted task keeps its name); default: Dask's own.
+    """
     import logging
 
     from distributed import Client, LocalCluster
@@ -142,12 +186,12 @@ def run_dask(
         )
     client = Client(cluster if cluster is not None else address)
     try:
-        # The key is the run_id: a resubmitted unit (lost worker) is the same task, not a copy.
         futures = {
-            client.submit(run_unit, unit, key=f"quadsim-run-{unit.run_id}", pure=False): unit
-            for unit in units
+            client.submit(fn, item, pure=False, **({"key": key(item)} if key else {})): item
+            for item in items
         }
-        return _drain(dask_completed(list(futures)), futures, on_rows)
+        for future in dask_completed(list(futures)):
+            on_done(futures[future], future)
     finally:
         client.close()
         if cluster is not None:
@@ -159,16 +203,19 @@ def default_workers() -> int:
     return os.cpu_count() or 1
 
 
-def _drain(done: Iterable[Future], futures: dict[Any, WorkUnit], on_rows: RowsFn) -> int:
-    lost = 0
-    for future in done:
+class _RowsOrLost:
+    """``on_done`` of the sweep: rows to ``on_rows``; a future that raised is a lost unit."""
+
+    def __init__(self, on_rows: RowsFn) -> None:
+        self.on_rows, self.lost = on_rows, 0
+
+    def __call__(self, unit: WorkUnit, future: Future) -> None:
         try:
             rows = future.result()
         except Exception:  # the engine lost the worker, not the run's own failure
-            lost += 1
-            continue
-        on_rows(futures[future], rows)
-    return lost
+            self.lost += 1
+            return
+        self.on_rows(unit, rows)
 
 
 class RunsTable:

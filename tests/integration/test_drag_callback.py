@@ -20,6 +20,16 @@ from quadsim.plants.mujoco import MujocoPlant
 P = QuadParams()
 
 
+@pytest.fixture(autouse=True)
+def callback_drag(monkeypatch):
+    """These tests are about the callback: keep plants from using MuJoCo's damping instead.
+
+    (Isotropic drag in still air is otherwise flown as dof damping, with the same numbers:
+    ``test_drag_damping.py``.)
+    """
+    monkeypatch.setattr(drag, "NATIVE_DAMPING", False)
+
+
 def _model() -> tuple[mujoco.MjModel, mujoco.MjData]:
     with drag.callback_suspended():  # a Python callback present breaks compilation
         model = mujoco.MjModel.from_xml_path(str(default_model_path()))

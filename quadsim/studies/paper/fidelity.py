@@ -6,9 +6,10 @@ rows say how ISE and ITAE move and whether the paper's ranking (by ISE) survives
 effects are added one at a time, not cumulatively, so that every rung isolates one effect
 and the last rung shows them combined (``docs/plant.md``, "Plant effects").
 
-Cost: every run is a full closed loop on MuJoCo, serial. The defaults below (2 controllers,
-30 s per paper trajectory, 20 s for the fast one, 36 runs) keep the section to a few minutes;
-``FidelityConfig`` exposes them.
+Cost: every run is a full closed loop on MuJoCo. The defaults below (2 controllers, 30 s per
+paper trajectory, 20 s for the fast one, 36 runs) keep the section to about a minute of
+flight computation, which ``quadsim paper`` spreads over its workers; ``FidelityConfig``
+exposes them.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from quadsim.analysis.run import RunResult
 from quadsim.analysis.style import controller_colours, hex_colour
 from quadsim.scenario.loading import load_scenario
 from quadsim.sim.loop import ProgressFn
@@ -92,31 +94,56 @@ def rung_overrides(effects: Sequence[str]) -> list[str]:
     return sets
 
 
+@dataclass(frozen=True, slots=True)
+class FidelityJob:
+    """One rung of one trajectory: the scenario to load and the rows it gives."""
+
+    trajectory: str
+    rung: str
+    scenario: str
+    sets: tuple[str, ...]
+
+
+def fidelity_jobs(
+    config: FidelityConfig | None = None, *, overrides: Sequence[str] = ()
+) -> list[FidelityJob]:
+    """Every rung of every trajectory, in table order; ``overrides`` (``--set``) apply last."""
+    config = config or FidelityConfig()
+    jobs = []
+    for name, (base, extra) in config.trajectories.items():
+        for label, effects in RUNGS:
+            sets = [*extra, f"duration_s={config.durations_s[name]}", *rung_overrides(effects)]
+            jobs.append(FidelityJob(name, label, base, (*sets, *overrides)))
+    return jobs
+
+
+def fidelity_rows(job: FidelityJob, results: Sequence[RunResult]) -> list[FidelityRow]:
+    """The table rows of one rung's results."""
+    return [
+        FidelityRow(job.trajectory, job.rung, r.spec.name, r.status, r.metrics.ise, r.metrics.itae)
+        for r in results
+    ]
+
+
 def run_fidelity(
     config: FidelityConfig | None = None,
     *,
     overrides: Sequence[str] = (),
     progress_factory: Callable[[str], ProgressFn | None] | None = None,
 ) -> list[FidelityRow]:
-    """Fly the ladder; ``overrides`` (``--set``) apply last, e.g. a shorter ``duration_s``."""
+    """Fly the ladder here, one run after another (``quadsim paper`` flies it in parallel)."""
     config = config or FidelityConfig()
     rows = []
-    for name, (base, extra) in config.trajectories.items():
-        for label, effects in RUNGS:
-            sets = [*extra, f"duration_s={config.durations_s[name]}", *rung_overrides(effects)]
-            scenario = load_scenario(base, [*sets, *overrides])
-            tag = f"fidelity/{name}/{label}"
-            results = run_scenario(
-                scenario,
-                controllers=config.controllers,
-                progress_factory=(lambda c, t=tag: progress_factory(f"{t}/{c}"))
-                if progress_factory
-                else None,
-            )
-            rows += [
-                FidelityRow(name, label, r.spec.name, r.status, r.metrics.ise, r.metrics.itae)
-                for r in results
-            ]
+    for job in fidelity_jobs(config, overrides=overrides):
+        tag = f"fidelity/{job.trajectory}/{job.rung}"
+        results = run_scenario(
+            load_scenario(job.scenario, list(job.sets)),
+            controllers=config.controllers,
+            progress_factory=(lambda c, t=tag: progress_factory(f"{t}/{c}"))
+            if progress_factory
+            else None,
+        )
+        rows += fidelity_rows(job, results)
     return rows
 
 

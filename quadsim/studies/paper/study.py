@@ -18,7 +18,8 @@ from quadsim.analysis.run import RunResult
 from quadsim.plants.factory import PlantKind
 from quadsim.scenario.loading import Scenario, load_scenario
 from quadsim.sim.loop import ProgressFn
-from quadsim.sim.runner import run_scenario
+from quadsim.studies.paper.fidelity import FidelityConfig, FidelityJob, fidelity_jobs, fidelity_rows
+from quadsim.studies.paper.flights import Executor, Flight, flights_of, fly_all, warm_up
 from quadsim.studies.paper.observer import observer_jobs
 
 STUDIES = ("helical", "lissajous")
@@ -89,8 +90,15 @@ def run_paper_study(
     include_fidelity: bool = True,
     overrides: Sequence[str] = (),
     progress_factory: Callable[[str], ProgressFn | None] | None = None,
+    workers: int = 1,
+    executor: Executor = Executor.LOCAL,
+    address: str | None = None,
+    overall: ProgressFn | None = None,
 ) -> PaperStudy:
     """Fly the paper's scenarios.
+
+    Every run (scenario x plant x controller, observer runs, fidelity rungs) is an independent
+    flight (``flights.py``): with ``workers`` > 1 they fly in parallel, with the same numbers.
 
     Args:
         plants: Which plants to fly the two paper trajectories on.
@@ -99,32 +107,69 @@ def run_paper_study(
         include_observer: Also fly the runs of "With the observer" (``observer.py``).
         include_fidelity: Also fly the plant-fidelity ladder (``fidelity.py``).
         overrides: Extra ``--set`` overrides applied to every scenario (e.g. a shorter duration).
-        progress_factory: Per controller progress callbacks.
+        progress_factory: Per controller progress callbacks (serial flights).
+        workers: Worker processes (1: every run here, one after another).
+        executor: Local process pool or Dask (``quadsim.sweep.executors``).
+        address: A running Dask scheduler; None starts a local cluster of ``workers``.
+        overall: ``overall(done, total)`` as parallel flights finish.
     """
     started = time.perf_counter()
     study = PaperStudy(tuned_gain_files=dict(tuned_gain_files or {}))
+    loaded, flights = _study_flights(study, plants, include_mismatch, include_observer, overrides)
+    ladder = _fidelity_flights(overrides) if include_fidelity else []
+    scenarios = [s for _, _, s in loaded] + [s for _, s, _ in ladder]
+    if workers > 1 or executor is not Executor.LOCAL:
+        warm_up(scenarios)
+    results = fly_all(
+        flights + [f for _, _, fs in ladder for f in fs],
+        workers=workers,
+        executor=executor,
+        address=address,
+        progress_factory=progress_factory,
+        overall=overall,
+    )
+    for name, plant, scenario in loaded:
+        mine, results = results[: len(scenario.controllers)], results[len(scenario.controllers) :]
+        study.runs.append(StudyRun(name, plant, scenario, mine, results_document(scenario, mine)))
+    for job, _, fs in ladder:
+        study.fidelity += fidelity_rows(job, results[: len(fs)])
+        results = results[len(fs) :]
+    study.wall_s = time.perf_counter() - started
+    return study
+
+
+def _study_flights(
+    study: PaperStudy,
+    plants: Sequence[str],
+    include_mismatch: bool,
+    include_observer: bool,
+    overrides: Sequence[str],
+) -> tuple[list[tuple[str, str, Scenario]], list[Flight]]:
+    """(study name, plant, scenario) of every results document, and their flights in order."""
     jobs = [(s, p, s, ()) for s in STUDIES for p in plants]
     if include_mismatch:
         jobs.append(("wind_mismatch", "mujoco", MISMATCH_SCENARIO, ()))
     if include_observer:
         jobs += observer_jobs(STUDIES, plants, include_mismatch)
+    # Loaded here first: a bad --set fails before anything flies, and the report needs them.
+    loaded, flights = [], []
     for name, plant, scenario_name, extra in jobs:
         sets = [f"plant.kind={plant}", *extra, *overrides]
         gains = study.tuned_gain_files.get(name)
         if gains is not None:
             sets.append(f"controllers.pd_tuned.gains={gains.resolve()}")
         scenario = load_scenario(scenario_name, sets)
-        label = (
-            (lambda c, n=name, p=plant: progress_factory(f"{n}/{p}/{c}"))
-            if progress_factory
-            else None
-        )
-        results = run_scenario(scenario, progress_factory=label)
-        doc = results_document(scenario, results)
-        study.runs.append(StudyRun(name, plant, scenario, results, doc))
-    if include_fidelity:
-        from quadsim.studies.paper.fidelity import run_fidelity
+        loaded.append((name, plant, scenario))
+        flights += flights_of(scenario, scenario_name, sets, f"{name}/{plant}")
+    return loaded, flights
 
-        study.fidelity = run_fidelity(overrides=overrides, progress_factory=progress_factory)
-    study.wall_s = time.perf_counter() - started
-    return study
+
+def _fidelity_flights(overrides: Sequence[str]) -> list[tuple[FidelityJob, Scenario, list[Flight]]]:
+    config = FidelityConfig()
+    out = []
+    for job in fidelity_jobs(config, overrides=overrides):
+        scenario = load_scenario(job.scenario, list(job.sets))
+        label = f"fidelity/{job.trajectory}/{job.rung}"
+        flights = flights_of(scenario, job.scenario, job.sets, label, config.controllers)
+        out.append((job, scenario, flights))
+    return out

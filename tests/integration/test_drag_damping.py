@@ -1,0 +1,77 @@
+"""Isotropic drag in still air flown as MuJoCo's dof damping: the callback's numbers, bit for bit.
+
+The plant replaces the Python passive callback by ``dof_damping`` only when the two compute the
+same forces (``quadsim.plants.drag.damping_reproduces``); these tests fly both ways and compare
+every state with ``==``, and check the coast against the hand-derived exponential.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from controllers.base import Command, CommandKind, State
+from controllers.params import DragParams, QuadParams
+from quadsim.plants import drag
+from quadsim.plants.base import PlantOptions, WindSpec
+from quadsim.plants.mujoco import MujocoPlant
+
+P = QuadParams()
+START = State.from_vector(np.r_[0.0, 0.0, 5.0, 1.0, -0.5, 0.2, 0.1, -0.05, 0.3, 0.2, -0.1, 0.4])
+
+
+def _flight(options: PlantOptions, native: bool, monkeypatch) -> tuple[np.ndarray, bool]:
+    """2 s of a tilted climb with changing commands: (states, whether a callback ran)."""
+    monkeypatch.setattr(drag, "NATIVE_DAMPING", native)
+    rows = []
+    with MujocoPlant(options) as plant:
+        uses_callback = drag.active_count() == 1
+        plant.reset(START)
+        for k in range(200):
+            speeds = P.hover_rotor_speed_rad_s * (1.02 + 0.03 * np.sin([k / 7, k / 5, k / 3, k]))
+            plant.apply(Command(CommandKind.ROTOR_SPEEDS, speeds))
+            rows.append(plant.advance(10).to_vector())
+    return np.array(rows), uses_callback
+
+
+@pytest.mark.parametrize(
+    "drag_params",
+    [
+        DragParams(linear_n_s_m=(0.25, 0.25, 0.25)),
+        DragParams(linear_n_s_m=(0.3, 0.3, 0.3), rotational_nm_s_rad=(0.01, 0.01, 0.02)),
+    ],
+)
+def test_damping_flies_the_callbacks_numbers_bit_for_bit(drag_params, monkeypatch):
+    options = PlantOptions(drag=drag_params)
+    native, native_callback = _flight(options, True, monkeypatch)
+    callback, callback_used = _flight(options, False, monkeypatch)
+    assert not native_callback and callback_used
+    assert np.array_equal(native, callback)  # == on every number, not a tolerance
+
+
+def test_damped_coast_is_the_hand_derived_exponential(monkeypatch):
+    # No thrust, no gravity effect on vx: vx(t) = vx0 exp(-c t / m), c = 0.25 N s/m.
+    monkeypatch.setattr(drag, "NATIVE_DAMPING", True)
+    with MujocoPlant(PlantOptions()) as plant:
+        assert drag.active_count() == 0 and mujoco.get_mjcb_passive() is None
+        plant.reset(State.from_vector(np.r_[0.0, 0.0, 5.0, 2.0, [0.0] * 8]))
+        plant.apply(Command(CommandKind.ROTOR_SPEEDS, np.zeros(4)))
+        vx = float(plant.advance(500).vel_w[0])
+    assert vx == pytest.approx(2.0 * math.exp(-0.25 * 0.5 / P.mass_kg), abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        PlantOptions(wind=WindSpec(mean_w=(1.0, 0.0, 0.0))),  # v - wind needs the callback
+        PlantOptions(drag=DragParams(linear_n_s_m=(0.25, 0.25, 0.4))),  # rotation matters
+    ],
+)
+def test_wind_or_anisotropic_drag_keeps_the_callback(options, monkeypatch):
+    monkeypatch.setattr(drag, "NATIVE_DAMPING", True)
+    with MujocoPlant(options) as plant:
+        assert drag.active_count() == 1
+        assert not np.any(plant.model.dof_damping)
