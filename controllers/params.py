@@ -34,6 +34,9 @@ _F_MAX = _KF * ROTOR_SPEED_MAX_RAD_S**2
 _ARM_OFFSET = PAPER_TORQUE_XY_MAX_NM / (2.0 * _F_MAX)
 
 
+_MIXERS: dict[QuadParams, np.ndarray] = {}
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class QuadParams:
     """Rigid-body and rotor constants.
@@ -116,15 +119,20 @@ class QuadParams:
     @property
     def mixer(self) -> np.ndarray:
         """Matrix M with [Fz, Tx, Ty, Tz] = M @ rotor_thrusts_n, shape (4, 4)."""
-        pos = self.rotor_positions_b
-        return np.vstack(
-            [
-                np.ones(4),
-                pos[:, 1],
-                -pos[:, 0],
-                self.yaw_moment_per_thrust_m * self.rotor_yaw_signs,
-            ]
-        )
+        # Built once per vehicle: plants and the EKF read it every physics step. A copy is
+        # handed out, so a caller writing into it cannot change the cached one.
+        cached = _MIXERS.get(self)
+        if cached is None:
+            pos = self.rotor_positions_b
+            cached = _MIXERS[self] = np.vstack(
+                [
+                    np.ones(4),
+                    pos[:, 1],
+                    -pos[:, 0],
+                    self.yaw_moment_per_thrust_m * self.rotor_yaw_signs,
+                ]
+            )
+        return cached.copy()
 
     def scaled(self, *, mass_scale: float = 1.0, inertia_scale: float = 1.0) -> QuadParams:
         """Return a copy with mass and inertia scaled (deliberate plant mismatch)."""

@@ -204,6 +204,7 @@ class MujocoPlant:
         self._lagged = lag_s > 0.0
         self._cmd_speeds = np.zeros(4)
         self._bad = False
+        self._euler = None
         body_drag, self._hub = build_hub_forces(self.model, self.layout, options, self._true)
         self._held = self._hub is not None and options.hub_force_update is HubForceUpdate.STEP
         if self._held:
@@ -287,6 +288,7 @@ class MujocoPlant:
     def reset(self, x0: State) -> State:
         """Place the vehicle at ``x0`` with rotors at the nominal hover speed, time 0."""
         mujoco.mj_resetData(self.model, self.data)
+        self._euler: np.ndarray | None = None
         self.data.qpos[0:3] = x0.pos_w
         self.data.qpos[3:7] = euler_zyx_to_quat_wxyz(x0.euler_rad)
         self.data.qvel[0:3] = x0.vel_w
@@ -364,6 +366,7 @@ class MujocoPlant:
                 self._set_wind(self._gusts.advance())
                 mujoco.mj_step(m, d)
         self._bad = self._bad or self._warning_count() > before
+        self._euler = None
         self.time_s += n_steps * self.dt_s
 
     @property
@@ -434,9 +437,8 @@ class MujocoPlant:
         if self._bad:
             # MuJoCo flagged a non-finite or huge value: report it as such, the runner decides.
             return State.from_vector(np.full(12, math.nan))
-        return State(
-            d.qpos[0:3].copy(),
-            d.qvel[0:3].copy(),
-            quat_wxyz_to_euler_zyx(d.qpos[3:7]),
-            d.qvel[3:6].copy(),
-        )
+        if self._euler is None:
+            # Converted once per state: the loop reads the state after advance() and again
+            # through measure().
+            self._euler = quat_wxyz_to_euler_zyx(d.qpos[3:7])
+        return State(d.qpos[0:3].copy(), d.qvel[0:3].copy(), self._euler.copy(), d.qvel[3:6].copy())
