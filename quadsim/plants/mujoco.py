@@ -361,9 +361,13 @@ class MujocoPlant:
             self._set_wind(self._gusts.advance())
             mujoco.mj_step(m, d, nstep=n_steps)
         else:
+            if not self._gusty:
+                # Still or constant air: the gusts give the same wind every step, set it once.
+                self._set_wind(self._gusts.advance())
             for _ in range(n_steps):
                 self._set_ctrl(self._lag.advance(self._cmd_speeds))
-                self._set_wind(self._gusts.advance())
+                if self._gusty:
+                    self._set_wind(self._gusts.advance())
                 mujoco.mj_step(m, d)
         self._bad = self._bad or self._warning_count() > before
         self._euler = None

@@ -252,7 +252,8 @@ def provenance_section(study: PaperStudy) -> str:
     lines = [
         f"- versions: {', '.join(versions)}, Python {sys.version.split()[0]}",
         f"- machine: {platform.platform()}, {platform.machine()}, {os.cpu_count()} cores",
-        f"- study wall time: {study.wall_s:.1f} s",
+        f"- study wall time: {study.wall_s:.1f} s ({study.flown_by}; the numbers do not depend "
+        "on it)",
     ]
     for path in files:
         digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]

@@ -49,6 +49,7 @@ class PaperStudy:
     tuning_summaries: dict[str, str] = field(default_factory=dict)
     wall_s: float = 0.0
     fidelity: list = field(default_factory=list)  # FidelityRow, see studies/paper/fidelity.py
+    flown_by: str = "1 process"  # how the runs were spread (provenance only)
 
     def find(self, study: str, plant: str) -> StudyRun | None:
         """The run of ``study`` on ``plant``, if it was flown."""
@@ -135,6 +136,8 @@ def run_paper_study(
         study.fidelity += fidelity_rows(job, results[: len(fs)])
         results = results[len(fs) :]
     study.wall_s = time.perf_counter() - started
+    if workers > 1 or executor is not Executor.LOCAL:
+        study.flown_by = f"{workers} workers, {executor.value} executor"
     return study
 
 
