@@ -49,9 +49,9 @@ def serial(tmp_path_factory):
     return paper(tmp_path_factory, "serial", "--workers", "1")
 
 
-@pytest.mark.parametrize("executor", ["local", "dask"])
 # slow: three whole paper studies, serial, local pool and Dask (about 80 s); CI runs it.
 @pytest.mark.slow
+@pytest.mark.parametrize("executor", ["local", "dask"])
 def test_parallel_paper_results_equal_the_serial_ones(serial, tmp_path_factory, executor):
     parallel = paper(tmp_path_factory, executor, "--workers", "2", "--executor", executor)
     ours, theirs = dict(numbers(parallel)), dict(numbers(serial))
