@@ -66,6 +66,36 @@ TIMING_FIELDS = ("solve_ms", "estimator_ms")
 CELLS = list(itertools.product(sorted(CONTROLLERS), sorted(TRAJECTORIES), list(PlantKind)))
 
 
+def _covering(cells: list[tuple]) -> set[tuple]:
+    """Few cells that still fly every controller, every trajectory and every plant kind."""
+    chosen: set[tuple] = set()
+    for axis in range(3):
+        for value in dict.fromkeys(c[axis] for c in cells):
+            if not any(c[axis] == value for c in chosen):
+                candidates = [c for c in cells if c[axis] == value]
+                # The candidate adding the most values not yet flown on the other axes.
+                chosen.add(
+                    max(
+                        candidates,
+                        key=lambda c: sum(all(d[i] != c[i] for d in chosen) for i in range(3)),
+                    )
+                )
+    return chosen
+
+
+# The fast suite flies the covering cells; the whole grid is slow (CI runs it all).
+FAST_CELLS = _covering(CELLS)
+
+
+def _grid(cells: list[tuple]) -> list:
+    return [
+        pytest.param(
+            *c, id="-".join(map(str, c)), marks=() if c in FAST_CELLS else pytest.mark.slow
+        )
+        for c in cells
+    ]
+
+
 def _scenario(tmp_path: Path, controller: str, trajectory: str, plant: dict) -> Path:
     doc = {
         "name": f"invariant_{controller}_{trajectory}",
@@ -150,9 +180,7 @@ def _assert_metrics_recompute(scenario, result) -> None:
     assert flat <= catalogue
 
 
-@pytest.mark.parametrize(
-    ("controller", "trajectory", "plant"), CELLS, ids=["-".join(map(str, c)) for c in CELLS]
-)
+@pytest.mark.parametrize(("controller", "trajectory", "plant"), _grid(CELLS))
 def test_every_controller_trajectory_plant_holds_the_invariants(
     controller, trajectory, plant, tmp_path
 ):
@@ -169,8 +197,15 @@ def test_every_plant_effect_holds_the_invariants(effect, plant, tmp_path):
     _assert_invariants(*_fly_twice(path))
 
 
-@pytest.mark.parametrize("plant", list(PlantKind), ids=lambda p: p.value)
-@pytest.mark.parametrize("controller", sorted(CONTROLLERS))
+@pytest.mark.parametrize(
+    ("controller", "plant"),
+    [
+        # The NMPC on both plants stays fast; the other controllers on the EKF are slow.
+        pytest.param(c, p, id=f"{c}-{p.value}", marks=() if c == "nmpc" else pytest.mark.slow)
+        for c in sorted(CONTROLLERS)
+        for p in PlantKind
+    ],
+)
 def test_every_controller_holds_the_invariants_on_the_ekf(controller, plant, tmp_path):
     path = _scenario(tmp_path, controller, "helix", {"kind": plant.value, **EFFECTS["sensors"]})
     doc = yaml.safe_load(path.read_text())

@@ -7,7 +7,9 @@ import pytest
 from quadsim.cli.main import main
 from quadsim.studies.paper.claims import reduction_cases, reduction_pct
 
-pytestmark = pytest.mark.nmpc
+# slow: the whole study, 67 flights of 2 s (about 15 s); test_paper_core_study_is_fast below
+# keeps the study, its report, claims and figures in the fast suite.
+pytestmark = [pytest.mark.nmpc, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

@@ -211,6 +211,8 @@ def test_soft_bounds_never_fail_on_a_state_already_beyond_them(rti, ipopt):
         assert np.all(thrust > -1e-5) and np.all(thrust < ctrl.params.rotor_thrust_max_n + 1e-5)
 
 
+# slow: builds and flies both modes with a new bound (about 2 s); the tilt bound stays fast.
+@pytest.mark.slow
 def test_body_rate_bound_is_respected_by_both_modes():
     x0, ref = _step_problem()
     for solver in ("rti", "ipopt"):
@@ -264,6 +266,9 @@ def test_injected_failure_falls_back_to_the_shifted_plan_and_counts():
     assert (ctrl.failures, ctrl.fallbacks) == (3, 3)
 
 
+# slow: an IPOPT build of its own (about 3.5 s); the injected-failure test keeps IPOPT's
+# status handling in the fast suite.
+@pytest.mark.slow
 def test_ipopt_iteration_limit_is_not_converged_and_counted():
     ctrl = NMPC(NMPCConfig(solver="ipopt", ipopt_max_iter=2))
     cmd = ctrl(0.0, State.zero(), Helix())

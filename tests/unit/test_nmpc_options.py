@@ -25,7 +25,12 @@ def _problem(x0=None):
 
 
 @pytest.mark.parametrize(
-    "options", [{"offset_free": True}, {"actuator_time_constant_s": 0.03}], ids=["of", "lag"]
+    "options",
+    [
+        pytest.param({"offset_free": True}, id="of"),
+        # slow: two more OCP builds (about 2 s); the lag OCP's RTI loop stays fast elsewhere.
+        pytest.param({"actuator_time_constant_s": 0.03}, id="lag", marks=pytest.mark.slow),
+    ],
 )
 def test_rti_cold_start_converges_to_the_ipopt_optimum(options):
     rti, ipopt = NMPC(NMPCConfig(**options)), NMPC(NMPCConfig(solver="ipopt", **options))
