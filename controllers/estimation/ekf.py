@@ -20,9 +20,10 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from controllers.attitude import quat_wxyz_to_euler_zyx
 from controllers.base import State, wrap_angle_rad
 from controllers.estimation.config import EKFConfig
-from controllers.estimation.measurements import SensorKind, SensorSample, quat_to_euler_zyx
+from controllers.estimation.measurements import SensorKind, SensorSample
 from controllers.model import NU, NX, dynamics, rk4_step, rotation_body_to_world
 from controllers.nmpc.sensitivities import BoundFunction
 from controllers.params import DragParams, QuadParams
@@ -200,7 +201,7 @@ class EKF:
         fn.trigger()
         h, jac = fn.out["h"], fn.out["H"].T
         if kind is SensorKind.TRACKER_QUAT:
-            euler = quat_to_euler_zyx(sample.value)
+            euler = quat_wxyz_to_euler_zyx(sample.value)
             return jac.copy(), np.asarray(wrap_angle_rad(euler - h))
         return jac.copy(), sample.value - h
 

@@ -10,16 +10,17 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from controllers.base import Command, State
-from controllers.estimation.measurements import SensorKind, SensorSample, euler_zyx_to_quat
+from controllers.attitude import euler_zyx_to_quat_wxyz
+from controllers.base import State
+from controllers.estimation.measurements import SensorKind
 from controllers.model import casadi_rk4_function, dynamics, rotation_body_to_world
-from quadsim.plants.allocation import Actuation, allocate
 from quadsim.plants.base import PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
 from quadsim.plants.sensors import SensorSuite
+from quadsim.plants.stepping import HeldCommandStepping
 
 
-class AnalyticPlant:
+class AnalyticPlant(HeldCommandStepping):
     """Integrates ``controllers.model.dynamics`` (compiled once with CasADi) at ``dt_s``."""
 
     name = "analytic"
@@ -59,24 +60,6 @@ class AnalyticPlant:
             self._sensors.sample(self._ideal_readings())
         return State.from_vector(self._x)
 
-    def apply(self, cmd: Command) -> Actuation:
-        """Allocate ``cmd`` with the nominal mixer and hold the saturated rotor speeds."""
-        act = allocate(cmd, self.options.params)
-        self._cmd_speeds = act.rotor_speeds_rad_s
-        return act
-
-    def advance(self, n_steps: int) -> State:
-        """Integrate ``n_steps`` RK4 steps; rotors, wind and lag update once per step."""
-        for chunk, sample in self._sensors.schedule(n_steps):
-            self._integrate(chunk)
-            if sample:
-                self._sensors.sample(self._ideal_readings())
-        return State.from_vector(self._x)
-
-    def read_sensors(self) -> list[SensorSample]:
-        """Sensor samples delivered since the last call (empty with ``plant.sensors`` off)."""
-        return self._sensors.read()
-
     def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
         """What ideal sensors at the centre of mass read now (the MuJoCo sensors' definitions)."""
         x = self._x
@@ -90,7 +73,7 @@ class AnalyticPlant:
             SensorKind.GYRO: x[9:12].copy(),
             SensorKind.ACCEL: rot.T @ (x_dot[3:6] + gravity_w),
             SensorKind.TRACKER_POS: x[0:3].copy(),
-            SensorKind.TRACKER_QUAT: euler_zyx_to_quat(x[6:9]),
+            SensorKind.TRACKER_QUAT: euler_zyx_to_quat_wxyz(x[6:9]),
         }
 
     def _integrate(self, n_steps: int) -> None:
@@ -117,6 +100,9 @@ class AnalyticPlant:
             fold = self._folds[n_steps] = self._step.fold(n_steps)
         wrench = self._true.mixer @ (self._true.kf * speeds**2)
         return np.asarray(fold(self._x, wrench, wind)).ravel()
+
+    def _state(self) -> State:
+        return State.from_vector(self._x)
 
     @property
     def fault(self) -> str:

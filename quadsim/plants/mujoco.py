@@ -20,19 +20,19 @@ import mujoco
 import numpy as np
 
 from controllers.attitude import euler_zyx_to_quat_wxyz, quat_wxyz_to_euler_zyx
-from controllers.base import Command, State
-from controllers.estimation.measurements import SensorKind, SensorSample
+from controllers.base import State
+from controllers.estimation.measurements import SensorKind
 from controllers.params import DragParams, QuadParams
 from quadsim.errors import ModelError
 from quadsim.paths import default_model_path
 from quadsim.plants import drag
-from quadsim.plants.allocation import Actuation, allocate
 from quadsim.plants.base import HubForceUpdate, MassProperties, PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
 from quadsim.plants.hub_setup import build_hub_forces, check_flyable
 from quadsim.plants.payload import payload_start
 from quadsim.plants.rotors import carry_totals_on_frame, vehicle_totals
 from quadsim.plants.sensors import SensorSuite
+from quadsim.plants.stepping import HeldCommandStepping
 from quadsim.plants.variant import Layout, base_layout, build_variant
 
 _BAD_STATE_WARNINGS = (
@@ -173,7 +173,7 @@ def _set_world(m: mujoco.MjModel, p: QuadParams, dt_s: float) -> None:
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
 
 
-class MujocoPlant:
+class MujocoPlant(HeldCommandStepping):
     """Flies ``models/quadrotor.xml`` (or a user MJCF) with the plant-only effects of options."""
 
     name = "mujoco"
@@ -315,24 +315,6 @@ class MujocoPlant:
             self._set_ctrl(hover)
             self._sensors.sample(self._ideal_readings())
         return self._state()
-
-    def apply(self, cmd: Command) -> Actuation:
-        """Allocate ``cmd`` with the nominal mixer and hold the saturated rotor speeds."""
-        act = allocate(cmd, self.options.params)
-        self._cmd_speeds = act.rotor_speeds_rad_s
-        return act
-
-    def advance(self, n_steps: int) -> State:
-        """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
-        for chunk, sample in self._sensors.schedule(n_steps):
-            self._integrate(chunk)
-            if sample:
-                self._sensors.sample(self._ideal_readings())
-        return self._state()
-
-    def read_sensors(self) -> list[SensorSample]:
-        """Sensor samples delivered since the last call (empty with ``plant.sensors`` off)."""
-        return self._sensors.read()
 
     def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
         # mj_step evaluates sensors before it integrates; recompute them for the new state.

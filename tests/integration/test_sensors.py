@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from controllers.attitude import quat_wxyz_to_euler_zyx
 from controllers.base import Command, CommandKind, State
-from controllers.estimation.measurements import SensorKind, quat_to_euler_zyx
+from controllers.estimation.measurements import SensorKind
 from quadsim.plants.analytic import AnalyticPlant
 from quadsim.plants.base import (
     AccelSpec,
@@ -54,7 +55,7 @@ def test_mujoco_sensors_match_the_analytic_readings():
         # Measured agreement: 4e-14 (accel; both plants are RK4 at 1 ms); margin x1e4.
         np.testing.assert_allclose(va, vb, rtol=0, atol=1e-9, err_msg=str(kind))
     quats = _by_kind(a, SensorKind.TRACKER_QUAT)
-    np.testing.assert_allclose(quat_to_euler_zyx(quats[0]), X0.euler_rad, atol=1e-12)
+    np.testing.assert_allclose(quat_wxyz_to_euler_zyx(quats[0]), X0.euler_rad, atol=1e-12)
 
 
 def test_rates_and_latency_follow_the_spec():

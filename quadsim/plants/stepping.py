@@ -1,0 +1,55 @@
+"""What both plants do alike between the control loop and their own integrator.
+
+Both hold the rotor speeds a command allocates to, and both advance in chunks between sensor
+samples (``plant.sensors``), so each plant only says how it integrates (``_integrate``), what
+its ideal sensor readings are (``_ideal_readings``) and what its state is (``_state``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controllers.base import Command, State
+from controllers.estimation.measurements import SensorKind, SensorSample
+from quadsim.plants.allocation import Actuation, allocate
+from quadsim.plants.base import PlantOptions
+from quadsim.plants.sensors import SensorSuite
+
+
+class HeldCommandStepping:
+    """``apply``, ``advance`` and ``read_sensors`` of a plant (mixed into both plants).
+
+    The plant provides ``options``, ``_sensors``, ``_integrate(n_steps)``,
+    ``_ideal_readings()`` and ``_state()``.
+    """
+
+    options: PlantOptions
+    _sensors: SensorSuite
+    _cmd_speeds: np.ndarray
+
+    def apply(self, cmd: Command) -> Actuation:
+        """Allocate ``cmd`` with the nominal mixer and hold the saturated rotor speeds."""
+        act = allocate(cmd, self.options.params)
+        self._cmd_speeds = act.rotor_speeds_rad_s
+        return act
+
+    def advance(self, n_steps: int) -> State:
+        """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
+        for chunk, sample in self._sensors.schedule(n_steps):
+            self._integrate(chunk)
+            if sample:
+                self._sensors.sample(self._ideal_readings())
+        return self._state()
+
+    def read_sensors(self) -> list[SensorSample]:
+        """Sensor samples delivered since the last call (empty with ``plant.sensors`` off)."""
+        return self._sensors.read()
+
+    def _integrate(self, n_steps: int) -> None:
+        raise NotImplementedError
+
+    def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
+        raise NotImplementedError
+
+    def _state(self) -> State:
+        raise NotImplementedError
