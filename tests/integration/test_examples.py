@@ -40,16 +40,16 @@ def test_example_scenario_flies_from_the_cli(path, capsys):
 
 # Each script with short arguments and a check of what it printed.
 SCRIPT_RUNS = {
-    "compare_se3.py": (
-        ["--duration", "1", "--plant", "analytic"],
-        r"(?m)^lissajous_se3 +se3 .* ok$",
-    ),
     "gym_speed.py": (["--episodes", "1", "--duration", "0.5"], r"steps/s median \d+"),
 }
 
 
+# Scripts with a test of their own (which also checks what they print in detail).
+OWN_TESTS = {"compare_se3.py"}
+
+
 def test_every_script_has_a_short_run():
-    assert {p.name for p in SCRIPTS} == set(SCRIPT_RUNS)
+    assert {p.name for p in SCRIPTS} == set(SCRIPT_RUNS) | OWN_TESTS
 
 
 @pytest.mark.nmpc

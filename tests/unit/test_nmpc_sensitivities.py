@@ -34,6 +34,12 @@ def _reference_jacobians(ocp, params, drag, extra, args):
     return [v.ravel() for v in values[:half]], values[half:]
 
 
+@pytest.fixture(scope="module")
+def kernel_dir(tmp_path_factory):
+    """One fresh cache for the module: the kernel is compiled once, then loaded."""
+    return str(tmp_path_factory.mktemp("kernel_cache"))
+
+
 @pytest.mark.parametrize(
     "config",
     [
@@ -45,7 +51,7 @@ def _reference_jacobians(ocp, params, drag, extra, args):
     ids=["default", "bare", "terminal+rates", "offset_free+actuator"],
 )
 @pytest.mark.parametrize("path", ["c-kernel", "numpy"])
-def test_sensitivities_match_casadi_jacobian(config, path, tmp_path):
+def test_sensitivities_match_casadi_jacobian(config, path, kernel_dir):
     params, drag = QuadParams(), DragParams()
     ocp = TrackingOCP.from_config(config, params)
     rng = np.random.default_rng(0)
@@ -60,7 +66,7 @@ def test_sensitivities_match_casadi_jacobian(config, path, tmp_path):
     jc = np.zeros((nb, nv))
     kernel = None
     if path == "c-kernel":
-        kernel, origin = load_kernel(str(tmp_path))
+        kernel, origin = load_kernel(kernel_dir)
         assert kernel is not None, origin
     sens = Sensitivities(ocp, ocp.nx, lin.out["G"], jc if nb else None, kernel)
     for _ in range(2):  # a second update from new inputs overwrites every entry
