@@ -219,29 +219,15 @@ class BoundFunction:
 
     Vector outputs are 1-D arrays; a matrix output of shape (m, n) is stored column-major by
     CasADi, so its array is the same memory read row-major: the transpose, shape (n, m).
-    ``out[name]`` gives an output by its CasADi name; ``targets`` may supply the array of an
-    output (C-contiguous, that shape), e.g. a slice of a larger matrix the result belongs in.
+    ``out[name]`` gives an output by its CasADi name.
     """
 
-    def __init__(
-        self,
-        fn: ca.Function,
-        inputs: tuple[np.ndarray, ...],
-        targets: dict[str, np.ndarray] | None = None,
-    ) -> None:
+    def __init__(self, fn: ca.Function, inputs: tuple[np.ndarray, ...]) -> None:
         self.fn = fn
         self.out: dict[str, np.ndarray] = {}
-        targets = targets or {}
         for i in range(fn.n_out()):
             rows, cols = fn.size1_out(i), fn.size2_out(i)
-            shape = (rows,) if cols == 1 else (cols, rows)
-            name = fn.name_out(i)
-            arr = targets.get(name)
-            if arr is None:
-                arr = np.zeros(shape)
-            elif arr.shape != shape or not arr.flags.c_contiguous:
-                raise ValueError(f"output '{name}' needs a C-contiguous {shape} array")
-            self.out[name] = arr
+            self.out[fn.name_out(i)] = np.zeros((rows,) if cols == 1 else (cols, rows))
         self.buffer, self.trigger = fn.buffer()
         for i, arr in enumerate(inputs):
             self.buffer.set_arg(i, memoryview(arr))
