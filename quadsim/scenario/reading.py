@@ -11,6 +11,7 @@ caller can see and test them.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -27,6 +28,12 @@ MAX_DEPTH = 64
 # Values reachable from the root counting every alias expansion: bounds the walks done on the
 # parsed tree (validation, flattening, overrides) however the anchors are arranged.
 MAX_VALUES = 100_000
+# Parsed documents by text: a sweep loads the same scenario and gain files once per work unit,
+# and pure-Python YAML parsing was most of that cost. Only text that passed every check is
+# kept (a failure is parsed again so its message names its own source); callers get a copy.
+_PARSED_CACHE_LIMIT = 256
+_PARSED_TEXT_LIMIT = 64_000
+_parsed: dict[str, Any] = {}
 
 
 def read_yaml(
@@ -93,6 +100,21 @@ def parse_yaml(
     Raises:
         ScenarioError: As ``read_yaml``, except the reading and decoding ones.
     """
+    cached = _parsed.get(text)
+    if cached is not None:
+        data = copy.deepcopy(cached)
+    else:
+        data = _parse_checked(text, source, where)
+        if len(text) <= _PARSED_TEXT_LIMIT and data is not None:
+            if len(_parsed) >= _PARSED_CACHE_LIMIT:
+                _parsed.pop(next(iter(_parsed)))
+            _parsed[text] = copy.deepcopy(data)
+    _check_finite(data, source, where, nonfinite_ok or (lambda _: False))
+    return data
+
+
+def _parse_checked(text: str, source: str, where: str) -> Any:
+    """Depth, duplicate-key and size checks, then the document (not yet checked for finiteness)."""
     try:
         _check_depth(text, source)
         loader = yaml.SafeLoader(text)
@@ -106,7 +128,6 @@ def parse_yaml(
             loader.dispose()
     except yaml.YAMLError as exc:
         fail(source, where, f"not valid YAML{_at(exc)}: {_problem(exc)}")
-    _check_finite(data, source, where, nonfinite_ok or (lambda _: False))
     return data
 
 

@@ -162,7 +162,8 @@ def test_sweep_resume_runs_every_run_exactly_once_when_interrupted(sweep_file, t
 
 def test_sweep_refuses_existing_results_when_not_resuming(sweep_file, tmp_path, capsys):
     out = tmp_path / "out"
-    assert sweep(sweep_file, out, "--limit", "1") == 0
+    # One run here, in this process: the refusals are about the results folder, not workers.
+    assert sweep(sweep_file, out, "--limit", "1", "--workers", "1") == 0
     assert sweep(sweep_file, out) == 2
     assert "pass --resume" in capsys.readouterr().err
     sweep_file.write_text(SWEEP.replace("seed: 3", "seed: 4"))

@@ -22,11 +22,7 @@ REQUIRED_KEYS = {
 }
 
 
-def test_validate_model_passes_and_writes_json_when_shipped_model(tmp_path, capsys):
-    out = tmp_path / "sub" / "check.json"
-    assert main(["validate-model", "--json", str(out)]) == 0
-    assert "PASS" in capsys.readouterr().out
-    result = json.loads(out.read_text())
+def _check_shipped_model_result(result: dict) -> None:
     assert REQUIRED_KEYS <= result.keys()
     assert result["pass"] is True
     assert result["mass_kg"] == 1.587
@@ -35,6 +31,27 @@ def test_validate_model_passes_and_writes_json_when_shipped_model(tmp_path, caps
     assert result["max_position_error_m"] <= result["tolerances"]["position_m"]
     names = [s["name"] for s in result["sequences"]]
     assert names == ["hover", "thrust_step", "roll_pulse", "pitch_pulse", "yaw_pulse", "random"]
+
+
+def test_validate_model_passes_and_writes_json_when_shipped_model(tmp_path, capsys):
+    out = tmp_path / "sub" / "check.json"
+    assert main(["validate-model", "--no-effects", "--json", str(out)]) == 0
+    assert "PASS" in capsys.readouterr().out
+    result = json.loads(out.read_text())
+    _check_shipped_model_result(result)
+    assert result["effects"] == []  # --no-effects: the rigid check only
+
+
+# slow: the default run adds the breakdown over every effect (about 2 s more); the breakdown
+# itself is covered fast by test_validate_model_breaks_down_deviation_per_effect_when_set.
+@pytest.mark.slow
+def test_validate_model_breaks_down_every_effect_by_default(tmp_path, capsys):
+    out = tmp_path / "check.json"
+    assert main(["validate-model", "--json", str(out)]) == 0
+    assert "PASS" in capsys.readouterr().out
+    result = json.loads(out.read_text())
+    _check_shipped_model_result(result)
+    assert len(result["effects"]) >= 2
 
 
 # slow: a second full validation (about 3 s); the shipped-model run stays fast.

@@ -33,6 +33,9 @@ def ipopt() -> NMPC:
     return NMPC(NMPCConfig(solver="ipopt"))
 
 
+# A short horizon builds in a fraction of the time (IPOPT 0.3 s instead of 1.7 s); status
+# handling, failure injection and the on-disk cache do not depend on it.
+SHORT = {"horizon": 10, "control_horizon": 5}
 # The OCP as it was before state bounds and rotor limits (Table II's box only).
 UNBOUNDED = {"max_tilt_rad": None, "rotor_thrust_limits": False}
 
@@ -266,23 +269,20 @@ def test_injected_failure_falls_back_to_the_shifted_plan_and_counts():
     assert (ctrl.failures, ctrl.fallbacks) == (3, 3)
 
 
-# slow: an IPOPT build of its own (about 3.5 s); the injected-failure test keeps IPOPT's
-# status handling in the fast suite.
-@pytest.mark.slow
 def test_ipopt_iteration_limit_is_not_converged_and_counted():
-    ctrl = NMPC(NMPCConfig(solver="ipopt", ipopt_max_iter=2))
+    ctrl = NMPC(NMPCConfig(solver="ipopt", ipopt_max_iter=2, **SHORT))
     cmd = ctrl(0.0, State.zero(), Helix())
     assert cmd.info["status"] == SolverStatus.NOT_CONVERGED
     assert cmd.info["fallback"] == 0.0  # bound-feasible iterate applied (accept_not_converged)
     assert ctrl.not_converged == 1
-    strict = NMPC(NMPCConfig(solver="ipopt", ipopt_max_iter=2, accept_not_converged=False))
+    strict = NMPC(NMPCConfig(solver="ipopt", ipopt_max_iter=2, accept_not_converged=False, **SHORT))
     cmd = strict(0.0, State.zero(), Helix())
     assert cmd.info["fallback"] == 1.0
     assert np.array_equal(cmd.values, strict.params.hover_wrench)
 
 
 def test_ipopt_injected_failure_is_failed_not_raised():
-    ctrl = NMPC(NMPCConfig(solver="ipopt", inject_failures_at=(0,)))
+    ctrl = NMPC(NMPCConfig(solver="ipopt", inject_failures_at=(0,), **SHORT))
     cmd = ctrl(0.0, State.zero(), Helix())
     assert cmd.info["status"] == SolverStatus.FAILED and ctrl.failures == 1
 
@@ -301,8 +301,8 @@ def test_reset_clears_the_warm_start(rti):
 
 
 def test_compiled_code_is_cached_on_disk(tmp_path):
-    first = NMPC(NMPCConfig(cache_dir=str(tmp_path)))
-    second = NMPC(NMPCConfig(cache_dir=str(tmp_path)))
+    first = NMPC(NMPCConfig(cache_dir=str(tmp_path), **SHORT))
+    second = NMPC(NMPCConfig(cache_dir=str(tmp_path), **SHORT))
     assert first.code_origin == "compiled" and second.code_origin == "cache"
     assert len(list(tmp_path.glob("nmpc_rti*.so"))) == 2  # sensitivities + residual
 
