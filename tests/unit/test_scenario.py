@@ -88,6 +88,22 @@ def test_load_scenario_reports_missing_file_and_bad_yaml(tmp_path):
         load_scenario(bad)
 
 
+def test_a_parsed_file_is_read_again_as_a_fresh_copy_with_its_own_checks(tmp_path):
+    from quadsim.scenario.reading import parse_yaml
+
+    text = "a: {b: [1, 2]}\nx: .nan\n"
+    first = parse_yaml(text, source="one.yaml", nonfinite_ok=lambda path: path == "x")
+    first["a"]["b"].append(3)  # a caller's edit must not reach the next reader
+    second = parse_yaml(text, source="two.yaml", nonfinite_ok=lambda path: path == "x")
+    assert second["a"] == {"b": [1, 2]}
+    # The finiteness check belongs to each reader, cached text or not.
+    with pytest.raises(ScenarioError, match=r"three\.yaml: x: is nan"):
+        parse_yaml(text, source="three.yaml")
+    for name in ("four.yaml", "five.yaml"):  # a failed parse names whoever read it
+        with pytest.raises(ScenarioError, match=rf"{name}: not valid YAML"):
+            parse_yaml("a: [unclosed\n", source=name)
+
+
 def test_load_scenario_reports_unknown_shipped_name():
     with pytest.raises(ScenarioError, match="unknown scenario 'helicall'; shipped scenarios"):
         load_scenario("helicall")
