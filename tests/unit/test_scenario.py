@@ -97,7 +97,7 @@ def test_a_parsed_file_is_read_again_as_a_fresh_copy_with_its_own_checks(tmp_pat
     second = parse_yaml(text, source="two.yaml", nonfinite_ok=lambda path: path == "x")
     assert second["a"] == {"b": [1, 2]}
     # The finiteness check belongs to each reader, cached text or not.
-    with pytest.raises(ScenarioError, match=r"three\.yaml: x: is nan"):
+    with pytest.raises(ScenarioError, match=r"three\.yaml: x is nan"):
         parse_yaml(text, source="three.yaml")
     for name in ("four.yaml", "five.yaml"):  # a failed parse names whoever read it
         with pytest.raises(ScenarioError, match=rf"{name}: not valid YAML"):
