@@ -3,11 +3,30 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import mujoco
 import pytest
 
+from quadsim.paths import data_dir
 from quadsim.plants import drag
+
+
+@pytest.fixture
+def write_sweep(tmp_path: Path):
+    """``write_sweep(probe, sweep)``: a sweep file over a probe scenario in ``tmp_path``.
+
+    ``GAINS`` in the probe's text names Table I's helical gains.
+    """
+
+    def write(probe: str, sweep: str) -> Path:
+        gains = data_dir("scenarios") / "gains" / "pd_table1_helical.yaml"
+        (tmp_path / "probe.yaml").write_text(probe.replace("GAINS", str(gains)))
+        path = tmp_path / "sweep.yaml"
+        path.write_text(sweep)
+        return path
+
+    return write
 
 
 @pytest.fixture(autouse=True)

@@ -16,7 +16,6 @@ import pytest
 
 import quadsim.cli.outputs as outputs
 from quadsim.cli.main import main
-from quadsim.paths import data_dir
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -40,12 +39,8 @@ RUNS = 6 * 3 * 2  # points x seeds x controllers
 
 
 @pytest.fixture
-def sweep_file(tmp_path):
-    gains = data_dir("scenarios") / "gains" / "pd_table1_helical.yaml"
-    (tmp_path / "probe.yaml").write_text(PROBE.replace("GAINS", str(gains)))
-    path = tmp_path / "sweep.yaml"
-    path.write_text(SWEEP)
-    return path
+def sweep_file(write_sweep):
+    return write_sweep(PROBE, SWEEP)
 
 
 def _rows(out: Path) -> list[dict]:

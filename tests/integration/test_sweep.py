@@ -35,12 +35,8 @@ TIMING = ("wall_s", "controller_ms.")
 
 
 @pytest.fixture
-def sweep_file(tmp_path):
-    gains = data_dir("scenarios") / "gains" / "pd_table1_helical.yaml"
-    (tmp_path / "probe.yaml").write_text(PROBE.replace("GAINS", str(gains)))
-    path = tmp_path / "sweep.yaml"
-    path.write_text(SWEEP)
-    return path
+def sweep_file(write_sweep):
+    return write_sweep(PROBE, SWEEP)
 
 
 @pytest.fixture(scope="module")
