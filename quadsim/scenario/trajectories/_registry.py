@@ -47,15 +47,3 @@ def require(condition: bool, message: str) -> None:
     """Raise ``ValueError(message)`` unless ``condition``; scenario loading adds the key path."""
     if not condition:
         raise ValueError(message)
-
-
-def circular_xy(
-    t_s: np.ndarray, radius: float, rate: float, phase: float, center: tuple[float, float]
-) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
-    """x, y position, velocity and acceleration of uniform circular motion."""
-    angle = rate * t_s + phase
-    c, s = np.cos(angle), np.sin(angle)
-    pos = [center[0] + radius * c, center[1] + radius * s]
-    vel = [-radius * rate * s, radius * rate * c]
-    acc = [-radius * rate * rate * c, -radius * rate * rate * s]
-    return pos, vel, acc

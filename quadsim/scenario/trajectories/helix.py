@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import ReferenceSamples
-from quadsim.scenario.trajectories._registry import circular_xy, constant_yaw, register, require
+from quadsim.scenario.trajectories._registry import constant_yaw, register, require
 
 
 @register("helix")
@@ -34,7 +34,7 @@ class Helix:
     def sample(self, t_s: np.ndarray) -> ReferenceSamples:
         """Analytic position, velocity and acceleration at ``t_s``."""
         t = np.asarray(t_s, dtype=float)
-        pos, vel, acc = circular_xy(
+        pos, vel, acc = _circular_xy(
             t, self.radius_m, self.angular_rate_rad_s, self.phase_rad, self.center_w
         )
         zero = np.zeros_like(t)
@@ -42,3 +42,15 @@ class Helix:
         vel.append(zero + self.climb_rate_m_s)
         acc.append(zero)
         return constant_yaw(t, pos, vel, acc, self.yaw_rad)
+
+
+def _circular_xy(
+    t_s: np.ndarray, radius: float, rate: float, phase: float, center: tuple[float, float]
+) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
+    """x, y position, velocity and acceleration of uniform circular motion."""
+    angle = rate * t_s + phase
+    c, s = np.cos(angle), np.sin(angle)
+    pos = [center[0] + radius * c, center[1] + radius * s]
+    vel = [-radius * rate * s, radius * rate * c]
+    acc = [-radius * rate * rate * c, -radius * rate * rate * s]
+    return pos, vel, acc
