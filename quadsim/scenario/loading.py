@@ -8,6 +8,7 @@ so they are checked exactly like the file.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -318,12 +319,27 @@ def _check_model(plant: PlantSpec, base_dir: Path, source: str) -> None:
     if not path.is_file():
         fail(source, "plant.model", f"{str(path)!r} is not a file (an MJCF .xml quadrotor model)")
     if plant.kind is PlantKind.MUJOCO:
-        from quadsim.plants.mujoco import load_quadrotor_model
+        stat = path.stat()
+        problem = _model_problem(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+        if problem:
+            fail(source, "plant.model", f"is not a usable model: {problem}")
 
-        try:
-            load_quadrotor_model(path)
-        except ModelError as exc:
-            fail(source, "plant.model", f"is not a usable model: {exc}")
+
+@functools.lru_cache(maxsize=64)
+def _model_problem(path: str, mtime_ns: int, size: int) -> str:
+    """Why the MJCF at ``path`` cannot be flown ("" if it can), compiled once per file version.
+
+    A sweep loads its scenario once per work unit; the file's time and size in the key make
+    an edited file compile again.
+    """
+    del mtime_ns, size
+    from quadsim.plants.mujoco import load_quadrotor_model
+
+    try:
+        load_quadrotor_model(Path(path))
+    except ModelError as exc:
+        return str(exc)
+    return ""
 
 
 def _loop_options(raw: dict, plant: PlantSpec, source: str) -> tuple[EstimatorSpec, float, str]:

@@ -104,6 +104,19 @@ def test_a_parsed_file_is_read_again_as_a_fresh_copy_with_its_own_checks(tmp_pat
             parse_yaml("a: [unclosed\n", source=name)
 
 
+def test_a_model_file_is_checked_at_load_and_again_once_edited(tmp_path):
+    from quadsim.paths import data_dir
+
+    model = tmp_path / "m.xml"
+    model.write_text("<mujoco><worldbody>")
+    text = BASE.replace("kind: analytic", "kind: mujoco, model: m.xml")
+    path = write(tmp_path, text)
+    with pytest.raises(ScenarioError, match=r"probe\.yaml: plant\.model is not a usable model"):
+        load_scenario(path)
+    model.write_text((data_dir("models") / "quadrotor.xml").read_text())  # mended in place
+    assert load_scenario(path).plant.model == "m.xml"
+
+
 def test_load_scenario_reports_unknown_shipped_name():
     with pytest.raises(ScenarioError, match="unknown scenario 'helicall'; shipped scenarios"):
         load_scenario("helicall")
