@@ -11,11 +11,19 @@ commanded, ``d+ = d``, ``P+ = A P A^T + Q dt``. Updates, one per sample, in time
   ``delta`` the sample's age (latency compensation, first order); the attitude innovation is
   wrapped to [-pi, pi).
 
-Jacobians come from CasADi (one function each, built once, optionally compiled to C). The
-covariance update uses the Joseph form. Equations and tuning: ``docs/estimation.md``.
+Jacobians come from CasADi (one function each, built once). The covariance update uses the
+Joseph form. Equations and tuning: ``docs/estimation.md``.
+
+Execution (``EKFConfig.compile``): by default one C call per ``update`` does every prediction
+and correction of the control step (``kernel.py``, ``ekf_kernel.c``: the CasADi functions
+generated as C plus a driver). The numpy code here is the reference (same steps, same numbers
+to round-off) and runs with ``compile=False`` or, with a ``CompileWarning``, when no C compiler
+works.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import casadi as ca
 import numpy as np
@@ -23,8 +31,10 @@ import numpy as np
 from controllers.attitude import quat_wxyz_to_euler_zyx
 from controllers.base import State, wrap_angle_rad
 from controllers.estimation.config import EKFConfig
+from controllers.estimation.kernel import KINDS, KernelCall, load_kernel
 from controllers.estimation.measurements import SensorKind, SensorSample
 from controllers.model import NU, NX, dynamics, rk4_step, rotation_body_to_world
+from controllers.nmpc.codegen import CompileWarning
 from controllers.nmpc.sensitivities import BoundFunction
 from controllers.params import DragParams, QuadParams
 
@@ -81,12 +91,16 @@ class EKF:
         self.nd = 3 if cfg.estimate_force else 0
         self.nz = NX + self.nd
         fns = _functions(self.params, drag or DragParams(), self.nd)
-        if cfg.compile:
-            from controllers.nmpc.codegen import compiled
-
-            fns = {k: compiled(fn, directory=cfg.cache_dir)[0] for k, fn in fns.items()}
+        nz = self.nz
+        # Everything the filter carries, in one array shared by the C kernel and the numpy path:
+        # [t_s, applied wrench, wrench used by the model, commanded wrench, z, P (row-major)].
+        self._state = np.zeros(13 + nz + nz * nz)
+        self._applied, self._u = self._state[1:5], self._state[5:9]
+        self._command = self._state[9:13]
+        self.z = self._state[13 : 13 + nz]
+        self.P = self._state[13 + nz :].reshape(nz, nz)
         # Zero-copy calls: inputs and outputs are these arrays (a DM round trip costs ~100 us).
-        self._z, self._u = np.zeros(self.nz), np.zeros(NU)
+        self._z = np.zeros(self.nz)
         self._dt, self._delta = np.zeros(1), np.zeros(1)
         self._fns = {
             "predict": BoundFunction(fns["predict"], (self._z, self._u, self._dt)),
@@ -108,20 +122,45 @@ class EKF:
         self._tau = cfg.motor_time_constant_s
         self._h_gyro = np.zeros((3, self.nz))
         self._h_gyro[:, 9:12] = np.eye(3)
+        self._kernel, self.origin = self._load_kernel(fns) if cfg.compile else (None, "numpy")
         self.reset(State.zero())
+
+    def _load_kernel(self, fns: dict[str, ca.Function]) -> tuple[KernelCall | None, str]:
+        cfg = self.config
+        kernel, origin = load_kernel(fns, cfg.cache_dir)
+        if kernel is None:
+            warnings.warn(
+                f"EKF runs in numpy on CasADi's interpreter (slow): {origin}. Install gcc (or "
+                "set CC) for the compiled filter.",
+                CompileWarning,
+                stacklevel=3,
+            )
+            return None, "numpy"
+        settings = [self._tau, float(cfg.compensate_latency), *self._q_rate]
+        settings += [self._r[kind][0] for kind in KINDS]
+        return KernelCall(kernel, fns, self.nz, np.array(settings), self._state), origin
+
+    @property
+    def t_s(self) -> float:
+        """Time of the current estimate, s."""
+        return float(self._state[0])
+
+    @t_s.setter
+    def t_s(self, value: float) -> None:
+        self._state[0] = value
 
     def reset(self, x0: State, t_s: float = 0.0) -> None:
         """Start from ``x0`` (force estimate 0) with the configured initial uncertainty."""
         cfg = self.config
-        self.z = np.concatenate([x0.to_vector(), np.zeros(self.nd)])
+        self.z[:NX], self.z[NX:] = x0.to_vector(), 0.0
         std = [cfg.initial_pos_std] * 3 + [cfg.initial_vel_std] * 3
         std += [cfg.initial_euler_std] * 3 + [cfg.initial_omega_std] * 3
         std += [cfg.initial_force_std] * self.nd
-        self.P = np.diag(np.square(std))
+        self.P[...] = np.diag(np.square(std))
         self.t_s = t_s
         self.updates = 0
-        self._command = self.params.hover_wrench.copy()
-        self._applied = self.params.hover_wrench.copy()  # the vehicle starts at hover thrust
+        self._command[:] = self.params.hover_wrench
+        self._applied[:] = self.params.hover_wrench  # the vehicle starts at hover thrust
         self._u[:] = self._applied
 
     def update(self, t_s: float, samples: list[SensorSample], wrench: np.ndarray | None) -> State:
@@ -136,7 +175,13 @@ class EKF:
         Returns:
             The estimate at ``t_s``; ``force_w`` is the disturbance estimate when estimated.
         """
-        self._command = self.params.hover_wrench if wrench is None else np.asarray(wrench)
+        self._command[:] = self.params.hover_wrench if wrench is None else wrench
+        if self._kernel is not None:
+            corrections = self._kernel(t_s, samples)
+            if corrections >= 0:
+                self.updates += corrections
+                return self.estimate()
+            # Refused (a group of more than 8 simultaneous samples): numpy does this step.
         if self._tau <= 0.0:
             self._u[:] = self._command
         i = 0
@@ -169,12 +214,12 @@ class EKF:
             decay = np.exp(-dt / self._tau)
             gap = self._applied - self._command
             self._u[:] = self._command + gap * self._tau / dt * (1.0 - decay)
-            self._applied = self._command + gap * decay
+            self._applied[:] = self._command + gap * decay
         fn = self._fns["predict"]
         fn.trigger()
         a = fn.out["A"].T  # CasADi's column-major (nz, nz) read row-major is A^T
-        self.z = fn.out["z_next"].copy()
-        self.P = a @ self.P @ a.T + np.diag(self._q_rate * dt)
+        self.z[:] = fn.out["z_next"]
+        self.P[...] = a @ self.P @ a.T + np.diag(self._q_rate * dt)
         self.t_s = t_s
         if self._tau > 0.0:
             self._u[:] = self._applied
@@ -210,8 +255,8 @@ class EKF:
         s = jac @ ph
         s.flat[:: s.shape[0] + 1] += r_diag
         gain = ph @ np.linalg.inv(s)
-        self.z = self.z + gain @ innovation
+        self.z += gain @ innovation
         ikh = self._eye - gain @ jac
         # Joseph form: stays symmetric positive definite under round-off.
-        self.P = ikh @ self.P @ ikh.T + (gain * r_diag) @ gain.T
+        self.P[...] = ikh @ self.P @ ikh.T + (gain * r_diag) @ gain.T
         self.updates += 1
