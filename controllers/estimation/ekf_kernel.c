@@ -5,12 +5,13 @@
  * compiles both into one library. The numpy path in ekf.py is the reference: same steps, same
  * order, so the two agree to round-off (tests/integration/test_ekf_kernel.py).
  *
- * cfg:   [tau_s, compensate_latency (0/1), q_rate (nz), r (4, one variance per sensor kind)]
- * st:    [t_s, applied (4), u (4), command (4), z (nz), P (nz x nz, row-major)], updated in place
+ * cfg:   [tau_s, compensate_latency (0/1), q_rate (NZ), r (4, one variance per sensor kind)]
+ * st:    [t_s, applied (4), u (4), command (4), z (NZ), P (NZ x NZ, row-major)], updated in place
  * times, kinds: n samples in time order; values: their readings back to back (3 numbers each,
  * 4 for a tracker quaternion). w, iw: CasADi work vectors (sizes from Python).
  * Returns the number of Kalman corrections made, or -1 (nothing changed) when a group of
- * samples with one timestamp has more than MAX_ROWS rows, -2 for an unknown kind.
+ * samples with one timestamp has more than MAX_ROWS rows, -2 for an unknown kind or a state
+ * length other than NZ.
  */
 #include <math.h>
 #include <string.h>
@@ -22,11 +23,10 @@ int ekf_att(const double **arg, double **res, qs_int *iw, double *w, int mem);
 int ekf_pos(const double **arg, double **res, qs_int *iw, double *w, int mem);
 
 enum { GYRO = 0, ACCEL = 1, TRACKER_POS = 2, TRACKER_QUAT = 3 };
-#define NZ_MAX 15
+/* NZ, the state length (12, or 15 with the force), is defined by kernel.py before this. */
 #define MAX_ROWS 24
 
 typedef struct {
-    int nz;
     double tau, compensate;
     const double *q_rate, *r;
     double *t, *applied, *u, *command, *z, *p;
@@ -56,40 +56,45 @@ static void quat_to_euler(const double *q, double *euler)
     euler[2] = atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
-/* P <- A P A^T + diag(q dt), A = dz+/dz, skipping A's structural zeros. */
+/* Products are written as row updates (row_i += a * row_k): the compiler vectorises those
+ * without reassociating a sum, so the order of every sum is the plain one. */
+static inline void axpy(double a, const double *x, double *y)
+{
+    for (int j = 0; j < NZ; ++j)
+        y[j] += a * x[j];
+}
+
+/* P <- A P A^T + diag(q dt), A = dz+/dz, as A (A P)^T (P is symmetric): both products run
+ * over A's nonzeros only (it is block upper triangular, under half of it is nonzero). at is
+ * A^T row-major (CasADi's column-major A). */
 static void propagate_covariance(const ekf_t *e, const double *at, double dt)
 {
-    const int nz = e->nz;
-    double m[NZ_MAX * NZ_MAX], out[NZ_MAX * NZ_MAX];
-    /* at is A^T row-major (CasADi's column-major A). m = P A^T: row i of m = P_i. A^T. */
-    memset(m, 0, sizeof(double) * nz * nz);
-    for (int i = 0; i < nz; ++i)
-        for (int k = 0; k < nz; ++k) {
-            const double a = e->p[i * nz + k];
-            if (a == 0.0)
-                continue;
-            for (int j = 0; j < nz; ++j)
-                m[i * nz + j] += a * at[k * nz + j];
-        }
-    /* out = A m: out_ij = sum_k A_ik m_kj = sum_k at_ki m_kj */
-    memset(out, 0, sizeof(double) * nz * nz);
-    for (int k = 0; k < nz; ++k)
-        for (int i = 0; i < nz; ++i) {
-            const double a = at[k * nz + i];
-            if (a == 0.0)
-                continue;
-            for (int j = 0; j < nz; ++j)
-                out[i * nz + j] += a * m[k * nz + j];
-        }
-    for (int i = 0; i < nz; ++i)
-        out[i * nz + i] += e->q_rate[i] * dt;
-    memcpy(e->p, out, sizeof(double) * nz * nz);
+    double n[NZ * NZ], nt[NZ * NZ];
+    int idx[NZ][NZ], cnt[NZ];
+    for (int i = 0; i < NZ; ++i) {
+        cnt[i] = 0;
+        for (int k = 0; k < NZ; ++k)
+            if (at[k * NZ + i] != 0.0)
+                idx[i][cnt[i]++] = k;
+    }
+    memset(n, 0, sizeof(n));
+    for (int i = 0; i < NZ; ++i)
+        for (int c = 0; c < cnt[i]; ++c)
+            axpy(at[idx[i][c] * NZ + i], e->p + idx[i][c] * NZ, n + i * NZ);
+    for (int i = 0; i < NZ; ++i)
+        for (int j = 0; j < NZ; ++j)
+            nt[j * NZ + i] = n[i * NZ + j];
+    memset(e->p, 0, sizeof(double) * NZ * NZ);
+    for (int i = 0; i < NZ; ++i) {
+        for (int c = 0; c < cnt[i]; ++c)
+            axpy(at[idx[i][c] * NZ + i], nt + idx[i][c] * NZ, e->p + i * NZ);
+        e->p[i * NZ + i] += e->q_rate[i] * dt;
+    }
 }
 
 static void predict_to(const ekf_t *e, double t_s)
 {
-    const int nz = e->nz;
-    double dt = t_s - *e->t, z_next[NZ_MAX], at[NZ_MAX * NZ_MAX];
+        double dt = t_s - *e->t, z_next[NZ], at[NZ * NZ];
     if (dt <= 1e-12)
         return;
     if (e->tau > 0.0) {
@@ -104,25 +109,24 @@ static void predict_to(const ekf_t *e, double t_s)
     const double *arg[3] = {e->z, e->u, &dt};
     double *res[2] = {z_next, at};
     ekf_predict(arg, res, e->iw, e->w, 0);
-    memcpy(e->z, z_next, sizeof(double) * nz);
+    memcpy(e->z, z_next, sizeof(double) * NZ);
     propagate_covariance(e, at, dt);
     *e->t = t_s;
     if (e->tau > 0.0)
         memcpy(e->u, e->applied, sizeof(double) * 4);
 }
 
-/* Rows of one sample: its Jacobian (3 x nz, row-major into h) and innovation. */
+/* Rows of one sample: its Jacobian (3 x NZ, row-major into h) and innovation. */
 static void sample_rows(const ekf_t *e, int kind, const double *value, double delta, double *h,
                         double *innovation)
 {
-    const int nz = e->nz;
-    double model[3], ht[3 * NZ_MAX], euler[3];
+        double model[3], ht[3 * NZ], euler[3];
     const double *arg[2] = {e->z, kind == ACCEL ? e->u : &delta};
     double *res[2] = {model, ht};
     if (kind == GYRO) {
-        memset(h, 0, sizeof(double) * 3 * nz);
+        memset(h, 0, sizeof(double) * 3 * NZ);
         for (int i = 0; i < 3; ++i) {
-            h[i * nz + 9 + i] = 1.0;
+            h[i * NZ + 9 + i] = 1.0;
             innovation[i] = value[i] - e->z[9 + i];
         }
         return;
@@ -133,10 +137,10 @@ static void sample_rows(const ekf_t *e, int kind, const double *value, double de
         ekf_pos(arg, res, e->iw, e->w, 0);
     else
         ekf_att(arg, res, e->iw, e->w, 0);
-    /* ht is CasADi's column-major (3, nz) H. */
+    /* ht is CasADi's column-major (3, NZ) H. */
     for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < nz; ++j)
-            h[i * nz + j] = ht[j * 3 + i];
+        for (int j = 0; j < NZ; ++j)
+            h[i * NZ + j] = ht[j * 3 + i];
     if (kind == TRACKER_QUAT) {
         quat_to_euler(value, euler);
         for (int i = 0; i < 3; ++i)
@@ -147,8 +151,8 @@ static void sample_rows(const ekf_t *e, int kind, const double *value, double de
     }
 }
 
-/* Cholesky S = L L^T in place (lower triangle); S is SPD (H P H^T + R, R > 0). */
-static void cholesky(double *s, int m)
+/* Cholesky S = L L^T in place (lower triangle); S is SPD (H P H^T + R, R > 0). inv_d: 1 / L_jj. */
+static void cholesky(double *s, int m, double *inv_d)
 {
     for (int j = 0; j < m; ++j) {
         double d = s[j * m + j];
@@ -156,124 +160,113 @@ static void cholesky(double *s, int m)
             d -= s[j * m + k] * s[j * m + k];
         d = sqrt(d);
         s[j * m + j] = d;
+        inv_d[j] = 1.0 / d;
         for (int i = j + 1; i < m; ++i) {
             double v = s[i * m + j];
             for (int k = 0; k < j; ++k)
                 v -= s[i * m + k] * s[j * m + k];
-            s[i * m + j] = v / d;
+            s[i * m + j] = v * inv_d[j];
         }
     }
 }
 
-/* x <- S^-1 x with S = L L^T. */
-static void cholesky_solve(const double *l, int m, double *x)
+/* X <- S^-1 X for the m x NZ rows X, S = L L^T: all NZ right-hand sides at once. */
+static void cholesky_solve(const double *l, const double *inv_d, int m, double *x)
 {
     for (int i = 0; i < m; ++i) {
-        double v = x[i];
         for (int k = 0; k < i; ++k)
-            v -= l[i * m + k] * x[k];
-        x[i] = v / l[i * m + i];
+            axpy(-l[i * m + k], x + k * NZ, x + i * NZ);
+        for (int j = 0; j < NZ; ++j)
+            x[i * NZ + j] *= inv_d[i];
     }
     for (int i = m - 1; i >= 0; --i) {
-        double v = x[i];
         for (int k = i + 1; k < m; ++k)
-            v -= l[k * m + i] * x[k];
-        x[i] = v / l[i * m + i];
+            axpy(-l[k * m + i], x + k * NZ, x + i * NZ);
+        for (int j = 0; j < NZ; ++j)
+            x[i * NZ + j] *= inv_d[i];
     }
 }
 
-/* Joseph form P <- (I - K H) P (I - K H)^T + K R K^T, using the sparsity of I - K H (an
- * identity except in the columns H touches). */
-static void joseph(const ekf_t *e, const double *h, const double *k, const double *rv, int m)
+/* Joseph form P <- (I - K H) P (I - K H)^T + K R K^T. I - K H is an identity except in the
+ * columns H touches (cols), so only those columns cost products. kt = K^T (m x NZ). */
+static void joseph(const ekf_t *e, const double *h, const double *kt, const double *rv, int m)
 {
-    const int nz = e->nz;
-    double ikh[NZ_MAX * NZ_MAX], t[NZ_MAX * NZ_MAX];
-    int cols[NZ_MAX], nc = 0;
-    for (int j = 0; j < nz; ++j) {
-        int used = 0;
+    double ikht[NZ * NZ], t[NZ * NZ]; /* ikht = (I - K H)^T, t = (I - K H) P */
+    int cols[NZ], nc = 0, touched[NZ];
+    for (int j = 0; j < NZ; ++j) {
+        touched[j] = 0;
         for (int r = 0; r < m; ++r)
-            used |= h[r * nz + j] != 0.0;
-        if (used)
+            touched[j] |= h[r * NZ + j] != 0.0;
+        if (touched[j])
             cols[nc++] = j;
     }
-    for (int i = 0; i < nz; ++i) {
-        for (int j = 0; j < nz; ++j)
-            ikh[i * nz + j] = i == j ? 1.0 : 0.0;
-        for (int c = 0; c < nc; ++c) {
-            const int j = cols[c];
-            double v = 0.0;
-            for (int r = 0; r < m; ++r)
-                v += k[i * m + r] * h[r * nz + j];
-            ikh[i * nz + j] -= v;
-        }
+    for (int c = 0; c < nc; ++c) {
+        const int j = cols[c];
+        double *row = ikht + j * NZ;
+        memset(row, 0, sizeof(double) * NZ);
+        row[j] = 1.0;
+        for (int r = 0; r < m; ++r)
+            if (h[r * NZ + j] != 0.0)
+                axpy(-h[r * NZ + j], kt + r * NZ, row);
     }
-    /* t = (I - K H) P: row i of t = sum over the nonzeros ikh_ij of ikh_ij P_j. */
-    memset(t, 0, sizeof(double) * nz * nz);
-    for (int i = 0; i < nz; ++i)
-        for (int j = 0; j < nz; ++j) {
-            const double a = ikh[i * nz + j];
-            if (a == 0.0)
-                continue;
-            for (int c = 0; c < nz; ++c)
-                t[i * nz + c] += a * e->p[j * nz + c];
-        }
-    for (int i = 0; i < nz; ++i)
-        for (int j = 0; j < nz; ++j) {
-            double v = 0.0;
-            for (int c = 0; c < nz; ++c)
-                v += t[i * nz + c] * ikh[j * nz + c];
-            for (int r = 0; r < m; ++r)
-                v += k[i * m + r] * rv[r] * k[j * m + r];
-            e->p[i * nz + j] = v;
-        }
+    for (int i = 0; i < NZ; ++i) {
+        double *row = t + i * NZ;
+        if (touched[i])
+            memset(row, 0, sizeof(double) * NZ);
+        else
+            memcpy(row, e->p + i * NZ, sizeof(double) * NZ);
+        for (int c = 0; c < nc; ++c)
+            axpy(ikht[cols[c] * NZ + i], e->p + cols[c] * NZ, row);
+    }
+    for (int i = 0; i < NZ; ++i) {
+        double *row = e->p + i * NZ;
+        memset(row, 0, sizeof(double) * NZ);
+        for (int c = 0; c < nc; ++c)
+            axpy(t[i * NZ + cols[c]], ikht + cols[c] * NZ, row);
+        for (int k = 0; k < NZ; ++k)
+            if (!touched[k])
+                row[k] += t[i * NZ + k];
+        for (int r = 0; r < m; ++r)
+            axpy(kt[r * NZ + i] * rv[r], kt + r * NZ, row);
+    }
 }
 
-/* One Kalman update with the m stacked rows h (m x nz), innovation nu and variances rv. */
+/* One Kalman update with the m stacked rows h (m x NZ), innovation nu and variances rv. */
 static void kalman(const ekf_t *e, const double *h, const double *nu, const double *rv, int m)
 {
-    const int nz = e->nz;
-    double ph[NZ_MAX * MAX_ROWS], s[MAX_ROWS * MAX_ROWS], k[NZ_MAX * MAX_ROWS];
-    for (int i = 0; i < nz; ++i)
-        for (int r = 0; r < m; ++r) {
-            double v = 0.0;
-            for (int c = 0; c < nz; ++c)
-                v += e->p[i * nz + c] * h[r * nz + c];
-            ph[i * m + r] = v;
-        }
+    double kt[MAX_ROWS * NZ], s[MAX_ROWS * MAX_ROWS], inv_d[MAX_ROWS];
+    /* kt starts as H P (= (P H^T)^T, P symmetric), over H's nonzeros. */
+    memset(kt, 0, sizeof(double) * m * NZ);
+    for (int r = 0; r < m; ++r)
+        for (int c = 0; c < NZ; ++c)
+            if (h[r * NZ + c] != 0.0)
+                axpy(h[r * NZ + c], e->p + c * NZ, kt + r * NZ);
     for (int r = 0; r < m; ++r)
         for (int q = 0; q < m; ++q) {
             double v = r == q ? rv[r] : 0.0;
-            for (int c = 0; c < nz; ++c)
-                v += h[r * nz + c] * ph[c * m + q];
+            for (int c = 0; c < NZ; ++c)
+                if (h[r * NZ + c] != 0.0)
+                    v += h[r * NZ + c] * kt[q * NZ + c];
             s[r * m + q] = v;
         }
-    cholesky(s, m);
-    /* K = P H^T S^-1, row by row (S symmetric). */
-    for (int i = 0; i < nz; ++i) {
-        memcpy(k + i * m, ph + i * m, sizeof(double) * m);
-        cholesky_solve(s, m, k + i * m);
-    }
-    for (int i = 0; i < nz; ++i) {
-        double v = 0.0;
-        for (int r = 0; r < m; ++r)
-            v += k[i * m + r] * nu[r];
-        e->z[i] += v;
-    }
-    joseph(e, h, k, rv, m);
+    cholesky(s, m, inv_d);
+    cholesky_solve(s, inv_d, m, kt); /* K^T = S^-1 H P */
+    for (int r = 0; r < m; ++r)
+        axpy(nu[r], kt + r * NZ, e->z);
+    joseph(e, h, kt, rv, m);
 }
 
 /* Stack the rows of samples [first, last) (one timestamp) and correct. */
 static void correct(const ekf_t *e, const double *times, const int *kinds,
                     const double *const *values, int first, int last)
 {
-    const int nz = e->nz;
-    double h[MAX_ROWS * NZ_MAX], nu[MAX_ROWS], rv[MAX_ROWS];
+        double h[MAX_ROWS * NZ], nu[MAX_ROWS], rv[MAX_ROWS];
     double delta = e->compensate != 0.0 ? *e->t - times[first] : 0.0;
     if (delta < 0.0)
         delta = 0.0;
     int m = 0;
     for (int i = first; i < last; ++i) {
-        sample_rows(e, kinds[i], values[i], delta, h + m * nz, nu + m);
+        sample_rows(e, kinds[i], values[i], delta, h + m * NZ, nu + m);
         for (int r = 0; r < 3; ++r)
             rv[m + r] = e->r[kinds[i]];
         m += 3;
@@ -285,10 +278,10 @@ int quadsim_ekf_update(int nz, const double *cfg, double *st, double t_s, int n,
                        const double *times, const int *kinds, const double *values, double *w,
                        qs_int *iw)
 {
-    if (nz > NZ_MAX)
+    if (nz != NZ)
         return -2;
-    const ekf_t e = {nz, cfg[0], cfg[1], cfg + 2, cfg + 2 + nz, st, st + 1, st + 5, st + 9,
-                     st + 13, st + 13 + nz, w, iw};
+    const ekf_t e = {cfg[0], cfg[1], cfg + 2, cfg + 2 + NZ, st, st + 1, st + 5, st + 9,
+                     st + 13, st + 13 + NZ, w, iw};
     const double *value_of[256];
     const double *v = values;
     /* Check everything first, so a refused call leaves the state as it was. */

@@ -46,7 +46,9 @@ def kernel_source(fns: dict[str, ca.Function]) -> bytes:
         gen.generate(tmp + os.sep)
         generated = (Path(tmp) / "ekf_generated.c").read_bytes()
     driver = resources.files(__package__).joinpath("ekf_kernel.c").read_bytes()
-    return generated + b"\n" + driver
+    # The state length is a constant of the C, so its loops have fixed trip counts.
+    nz = fns["predict"].size1_in(0)
+    return generated + f"\n#define NZ {nz}\n".encode() + driver
 
 
 def load_kernel(
