@@ -76,7 +76,14 @@ def _functions(params: QuadParams, drag: DragParams, nd: int) -> dict[str, ca.Fu
 
 
 class EKF:
-    """The filter; ``update`` is called once per control step with the new samples."""
+    """The filter; ``update`` is called once per control step with the new samples.
+
+    Attributes:
+        z: The estimate ``[x (12), d (nd)]`` and ``P`` its covariance: views of one state array
+            that both execution paths update in place.
+        origin: How ``update`` runs: ``"compiled"`` / ``"cache"`` (the C kernel, built now or
+            loaded) or ``"numpy"``.
+    """
 
     name = "ekf"
 
@@ -181,7 +188,7 @@ class EKF:
             if corrections >= 0:
                 self.updates += corrections
                 return self.estimate()
-            # Refused (a group of more than 8 simultaneous samples): numpy does this step.
+            # Refused (over 8 samples at one instant or 256 in the step): numpy does it.
         if self._tau <= 0.0:
             self._u[:] = self._command
         i = 0

@@ -18,7 +18,7 @@ from controllers.estimation.measurements import SensorKind, SensorSample
 from controllers.nmpc.codegen import CompileWarning
 from quadsim.scenario.loading import load_scenario
 from quadsim.sim.loop import simulate
-from quadsim.sim.runner import loop_settings, scenario_plant
+from quadsim.sim.runner import loop_settings, run_scenario, scenario_plant
 
 
 class _Recorder(EKF):
@@ -137,3 +137,19 @@ def test_without_a_compiler_the_filter_warns_and_runs_in_numpy(monkeypatch, tmp_
     sample = SensorSample(SensorKind.GYRO, 0.002, np.zeros(3))
     assert ekf.update(0.01, [sample], None).pos_w.shape == (3,)
     assert ekf.updates == 1
+
+
+@pytest.mark.parametrize("plant_kind", ["analytic", "mujoco"])
+def test_closed_loop_flights_with_either_path_agree(plant_kind):
+    # End to end through the scenario keys: the controller flies on each path's estimate, so
+    # round-off differences feed back (still round-off over 2 s).
+    base = [f"plant.kind={plant_kind}", "plant.sensors.enabled=true", "estimator.kind=ekf"]
+    logs = {}
+    for compile_c in (True, False):
+        overrides = [*base, "duration_s=2", f"estimator.config.compile={compile_c}"]
+        sc = load_scenario("helical", overrides)
+        logs[compile_c] = run_scenario(sc, controllers=("pd",))[0].log
+    c, n = logs[True], logs[False]
+    # Measured: estimate within 2.8e-14 (m, m/s, rad, rad/s), force within 6.8e-14 N. Limits x15+.
+    np.testing.assert_allclose(c.x_measured, n.x_measured, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(c.force_estimated_w, n.force_estimated_w, rtol=0, atol=1e-12)
