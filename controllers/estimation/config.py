@@ -37,7 +37,9 @@ class EKFConfig:
             commanded wrench acts at once (a lag then shows up in the force estimate).
         compensate_latency: Compare a late tracker sample with the state extrapolated back to
             its timestamp (first order) instead of with the current state.
-        compile: Compile the filter's CasADi functions to C (cached like the NMPC's).
+        compile: Run each update as one C call (the CasADi functions generated as C plus
+            ``ekf_kernel.c``, cached like the NMPC's); False: the numpy reference, on CasADi's
+            interpreter.
         cache_dir: Cache directory override (see ``controllers.nmpc.codegen``).
     """
 
