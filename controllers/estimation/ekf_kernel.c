@@ -9,9 +9,9 @@
  * st:    [t_s, applied (4), u (4), command (4), z (NZ), P (NZ x NZ, row-major)], updated in place
  * times, kinds: n samples in time order; values: their readings back to back (3 numbers each,
  * 4 for a tracker quaternion). w, iw: CasADi work vectors (sizes from Python).
- * Returns the number of Kalman corrections made, or -1 (nothing changed) when a group of
- * samples with one timestamp has more than MAX_ROWS rows, -2 for an unknown kind or a state
- * length other than NZ.
+ * Returns the number of Kalman corrections made; -1 (nothing changed) when a group of samples
+ * with one timestamp has more than MAX_ROWS rows or n > MAX_SAMPLES; -2 for an unknown kind or
+ * a state length other than NZ.
  */
 #include <math.h>
 #include <string.h>
@@ -25,6 +25,10 @@ int ekf_pos(const double **arg, double **res, qs_int *iw, double *w, int mem);
 enum { GYRO = 0, ACCEL = 1, TRACKER_POS = 2, TRACKER_QUAT = 3 };
 /* NZ, the state length (12, or 15 with the force), is defined by kernel.py before this. */
 #define MAX_ROWS 24
+#define MAX_SAMPLES 256
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
 
 typedef struct {
     double tau, compensate;
@@ -94,7 +98,7 @@ static void propagate_covariance(const ekf_t *e, const double *at, double dt)
 
 static void predict_to(const ekf_t *e, double t_s)
 {
-        double dt = t_s - *e->t, z_next[NZ], at[NZ * NZ];
+    double dt = t_s - *e->t, z_next[NZ], at[NZ * NZ];
     if (dt <= 1e-12)
         return;
     if (e->tau > 0.0) {
@@ -120,7 +124,7 @@ static void predict_to(const ekf_t *e, double t_s)
 static void sample_rows(const ekf_t *e, int kind, const double *value, double delta, double *h,
                         double *innovation)
 {
-        double model[3], ht[3 * NZ], euler[3];
+    double model[3], ht[3 * NZ], euler[3];
     const double *arg[2] = {e->z, kind == ACCEL ? e->u : &delta};
     double *res[2] = {model, ht};
     if (kind == GYRO) {
@@ -151,7 +155,7 @@ static void sample_rows(const ekf_t *e, int kind, const double *value, double de
     }
 }
 
-/* Cholesky S = L L^T in place (lower triangle); S is SPD (H P H^T + R, R > 0). inv_d: 1 / L_jj. */
+/* Cholesky S = L L^T in place (lower triangle; S = H P H^T + R is SPD, R > 0); inv_d = 1 / L_jj. */
 static void cholesky(double *s, int m, double *inv_d)
 {
     for (int j = 0; j < m; ++j) {
@@ -260,7 +264,7 @@ static void kalman(const ekf_t *e, const double *h, const double *nu, const doub
 static void correct(const ekf_t *e, const double *times, const int *kinds,
                     const double *const *values, int first, int last)
 {
-        double h[MAX_ROWS * NZ], nu[MAX_ROWS], rv[MAX_ROWS];
+    double h[MAX_ROWS * NZ], nu[MAX_ROWS], rv[MAX_ROWS];
     double delta = e->compensate != 0.0 ? *e->t - times[first] : 0.0;
     if (delta < 0.0)
         delta = 0.0;
@@ -282,10 +286,10 @@ int quadsim_ekf_update(int nz, const double *cfg, double *st, double t_s, int n,
         return -2;
     const ekf_t e = {cfg[0], cfg[1], cfg + 2, cfg + 2 + NZ, st, st + 1, st + 5, st + 9,
                      st + 13, st + 13 + NZ, w, iw};
-    const double *value_of[256];
+    const double *value_of[MAX_SAMPLES];
     const double *v = values;
     /* Check everything first, so a refused call leaves the state as it was. */
-    if (n > 256)
+    if (n > MAX_SAMPLES)
         return -1;
     for (int i = 0, first = 0; i < n; ++i) {
         if (kinds[i] < GYRO || kinds[i] > TRACKER_QUAT)
