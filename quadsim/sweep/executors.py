@@ -26,7 +26,7 @@ from typing import Any
 from quadsim.analysis.results import flat_metrics, run_entry
 from quadsim.errors import ScenarioError
 from quadsim.scenario.loading import Scenario, load_scenario
-from quadsim.sim.runner import run_scenario
+from quadsim.sim.runner import make_estimator, run_scenario
 from quadsim.sweep.axes import yaml_value
 from quadsim.sweep.spec import WorkUnit
 
@@ -105,12 +105,13 @@ def error_row(unit: WorkUnit, controller: str, exc: BaseException, wall_s: float
 def warm_up(scenario: Scenario, controllers: Sequence[str]) -> None:
     """Build each controller once here, so code it compiles is cached on disk before workers start.
 
-    The NMPC caches its compiled CasADi library under ``$QUADSIM_CACHE_DIR`` (default
+    The NMPC and the EKF cache their compiled libraries under ``$QUADSIM_CACHE_DIR`` (default
     ``~/.cache/quadsim``), which every local worker process resolves to the same folder.
     """
     for spec in scenario.controllers:
         if spec.name in controllers:
             scenario.make_controller(spec)
+    make_estimator(scenario)  # the EKF compiles a library of its own (None for the true state)
 
 
 def run_local(units: Sequence[WorkUnit], *, workers: int, on_rows: RowsFn) -> int:

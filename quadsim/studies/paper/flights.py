@@ -23,8 +23,9 @@ from dataclasses import dataclass
 from quadsim.analysis.run import RunResult
 from quadsim.errors import QuadsimError
 from quadsim.scenario.loading import Scenario, load_scenario
+from quadsim.scenario.sections import EstimatorKind
 from quadsim.sim.loop import ProgressFn
-from quadsim.sim.runner import run_scenario, select_controllers
+from quadsim.sim.runner import make_estimator, run_scenario, select_controllers
 from quadsim.sweep.executors import RUN_LOCK, map_dask, map_local
 
 # Relative cost per simulated second, for the submission order only (measured on this machine:
@@ -107,7 +108,8 @@ def warm_up(scenarios: Sequence[Scenario]) -> int:
     """Build every distinct controller of ``scenarios`` once; returns how many were built.
 
     Two entries are the same controller when kind, configuration, nominal vehicle, drag model
-    and control period agree (what ``Scenario.make_controller`` builds from).
+    and control period agree (what ``Scenario.make_controller`` builds from); the count
+    includes each distinct estimator.
     """
     seen = set()
     for scenario in scenarios:
@@ -122,6 +124,11 @@ def warm_up(scenarios: Sequence[Scenario]) -> int:
             if key not in seen:
                 seen.add(key)
                 scenario.make_controller(spec)
+        # The EKF compiles a library of its own (controllers/estimation/kernel.py).
+        key = ("estimator", repr(scenario.estimator), repr(scenario.vehicle))
+        if scenario.estimator.kind is not EstimatorKind.TRUTH and key not in seen:
+            seen.add(key)
+            make_estimator(scenario)
     return len(seen)
 
 
