@@ -31,7 +31,7 @@ from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
 from quadsim.plants.hub_setup import build_hub_forces, check_flyable
 from quadsim.plants.payload import payload_start
 from quadsim.plants.rotors import carry_totals_on_frame, vehicle_totals
-from quadsim.plants.sensors import SensorSuite
+from quadsim.plants.sensors import N_READINGS, READINGS, SensorSuite
 from quadsim.plants.stepping import HeldCommandStepping
 from quadsim.plants.variant import Layout, base_layout, build_variant
 
@@ -133,9 +133,9 @@ _SENSOR_NAMES = {
 }
 
 
-def _sensor_slices(path: Path, m: mujoco.MjModel) -> dict[SensorKind, slice]:
-    """Where each named sensor's values sit in ``sensordata``; ModelError if one is missing."""
-    out = {}
+def _sensor_index(path: Path, m: mujoco.MjModel) -> np.ndarray:
+    """Indices of ``sensordata`` in ``READINGS`` order; ModelError if a sensor is missing."""
+    out = np.zeros(N_READINGS, dtype=np.intp)
     for kind, name in _SENSOR_NAMES.items():
         sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)
         if sid < 0:
@@ -144,7 +144,7 @@ def _sensor_slices(path: Path, m: mujoco.MjModel) -> dict[SensorKind, slice]:
                 f"(expected: {', '.join(_SENSOR_NAMES.values())}; see models/quadrotor.xml)"
             )
         adr, dim = int(m.sensor_adr[sid]), int(m.sensor_dim[sid])
-        out[kind] = slice(adr, adr + dim)
+        out[READINGS[kind]] = np.arange(adr, adr + dim)
     return out
 
 
@@ -194,8 +194,8 @@ class MujocoPlant(HeldCommandStepping):
         self._lag = MotorLag(lag_s, options.dt_s)
         self._noise = SensorNoise(options.noise, options.seed)
         self._sensors = SensorSuite(options.sensors, options.dt_s, options.seed)
-        self._sensor_slices = (
-            _sensor_slices(self.model_path, self.model) if self._sensors.enabled else {}
+        self._sensor_index = (
+            _sensor_index(self.model_path, self.model) if self._sensors.enabled else None
         )
         if not self._sensors.enabled:
             # Nobody reads them: skip MuJoCo's sensor stage (no effect on the state).
@@ -316,11 +316,10 @@ class MujocoPlant(HeldCommandStepping):
             self._sensors.sample(self._ideal_readings())
         return self._state()
 
-    def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
+    def _ideal_readings(self) -> np.ndarray:
         # mj_step evaluates sensors before it integrates; recompute them for the new state.
         mujoco.mj_forward(self.model, self.data)
-        data = self.data.sensordata
-        return {kind: data[sl].copy() for kind, sl in self._sensor_slices.items()}
+        return self.data.sensordata[self._sensor_index]
 
     def _integrate(self, n_steps: int) -> None:
         m, d = self.model, self.data

@@ -2,7 +2,8 @@
 
 Both hold the rotor speeds a command allocates to, and both advance in chunks between sensor
 samples (``plant.sensors``), so each plant only says how it integrates (``_integrate``), what
-its ideal sensor readings are (``_ideal_readings``) and what its state is (``_state``).
+its ideal sensor readings are (``_ideal_readings``, one vector laid out as
+``sensors.READINGS``) and what its state is (``_state``).
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.base import Command, State
-from controllers.estimation.measurements import SensorKind, SensorSample
+from controllers.estimation.measurements import SensorSample
 from quadsim.plants.allocation import Actuation, allocate
 from quadsim.plants.base import PlantOptions
 from quadsim.plants.sensors import SensorSuite
@@ -35,10 +36,14 @@ class HeldCommandStepping:
 
     def advance(self, n_steps: int) -> State:
         """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
-        for chunk, sample in self._sensors.schedule(n_steps):
+        # Without sensors the plan is one chunk, so the plant integrates exactly as it would
+        # with no sensor code at all; with sensors the samples are taken after the advance.
+        readings = []
+        for chunk, due in self._sensors.plan(n_steps):
             self._integrate(chunk)
-            if sample:
-                self._sensors.sample(self._ideal_readings())
+            if due:
+                readings.append(self._ideal_readings())
+        self._sensors.record(n_steps, readings)
         return self._state()
 
     def read_sensors(self) -> list[SensorSample]:
@@ -48,7 +53,7 @@ class HeldCommandStepping:
     def _integrate(self, n_steps: int) -> None:
         raise NotImplementedError
 
-    def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
+    def _ideal_readings(self) -> np.ndarray:
         raise NotImplementedError
 
     def _state(self) -> State:
