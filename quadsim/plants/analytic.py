@@ -18,7 +18,7 @@ from controllers.nmpc.sensitivities import BoundFunction
 from controllers.params import DragParams, QuadParams
 from quadsim.plants.base import PlantOptions
 from quadsim.plants.disturbances import Gusts, MotorLag, SensorNoise
-from quadsim.plants.sensors import Chunk, SensorSuite
+from quadsim.plants.sensors import N_READINGS, Chunk, SensorSuite
 from quadsim.plants.stepping import HeldCommandStepping
 
 
@@ -51,27 +51,64 @@ def readings_function(params: QuadParams, drag: DragParams) -> ca.Function:
     return ca.Function("analytic_readings", [x, u, wind], [out], ["x", "u", "wind_w"], ["r"])
 
 
-def advance_function(step: ca.Function, readings: ca.Function, plan: tuple[Chunk, ...]) -> Any:
-    """MX function ``(x, u, wind_w) -> (x_next, r)`` over one advance with the input held.
+def advance_function(
+    step: ca.Function, readings: ca.Function, plan: tuple[Chunk, ...], *, held: bool
+) -> ca.Function:
+    """MX function ``(x, u, wind_w) -> (x_next[, r])``: one advance of the plant.
 
-    Each chunk of ``plan`` is the step function folded over its steps, so the state is the
-    one step function's arithmetic repeated, bit for bit as without sensors; ``r`` holds the
-    readings at the end of every chunk with a sensor due, one column each.
+    Args:
+        step: The RK4 step ``(x, u, wind_w) -> x_next`` over one physics step.
+        readings: ``readings_function``'s output.
+        plan: The advance's chunks (``SensorSuite.plan``).
+        held: Input held over the advance: ``u`` (4,) and ``wind_w`` (3,), each chunk the step
+            folded over its steps. Otherwise (motor lag, gusts) one column per physics step,
+            (4, n) and (3, n), and one step call each.
+
+    Returns:
+        The state after the advance and, if a sensor is due in it, ``r``: the readings at the
+        end of every chunk with a sensor due (one column each, ``sensors.READINGS`` order),
+        under that step's input. Each physics step is the one SX step function's arithmetic,
+        so the state is bit for bit what per-step calls give, with or without sensors.
     """
-    x, u, wind = ca.MX.sym("x", NX), ca.MX.sym("u", NU), ca.MX.sym("wind_w", 3)
-    xk, cols = x, []
+    n = sum(chunk for chunk, _ in plan)
+    cols = 1 if held else n
+    x, u, wind = ca.MX.sym("x", NX), ca.MX.sym("u", NU, cols), ca.MX.sym("wind_w", 3, cols)
+    xk, k, r = x, 0, []
     for chunk, due in plan:
-        xk = (step if chunk == 1 else step.fold(chunk))(xk, u, wind)
+        if held:
+            xk = (step if chunk == 1 else step.fold(chunk))(xk, u, wind)
+        else:
+            for j in range(k, k + chunk):
+                xk = step(xk, u[:, j], wind[:, j])
+        k += chunk
         if due:
-            cols.append(readings(xk, u, wind))
-    return ca.Function(
-        "analytic_advance", [x, u, wind], [xk, ca.horzcat(*cols)], ["x", "u", "wind_w"],
-        ["x_next", "r"],
-    )  # fmt: skip
+            last = 0 if held else k - 1
+            r.append(readings(xk, u[:, last], wind[:, last]))
+    outputs, names = [xk], ["x_next"]
+    if r:
+        outputs, names = [xk, ca.horzcat(*r)], ["x_next", "r"]
+    return ca.Function("analytic_advance", [x, u, wind], outputs, ["x", "u", "wind_w"], names)
+
+
+class _Advance:
+    """One plan's ``advance_function``, wired to its input and output arrays."""
+
+    def __init__(self, fn: ca.Function, x: np.ndarray, n_steps: int, held: bool) -> None:
+        rows = 1 if held else n_steps
+        # (rows, 4) in C order is CasADi's column-major (4, rows): one column per step.
+        self.x, self.u, self.wind = x, np.zeros((rows, NU)), np.zeros((rows, 3))
+        self.call = BoundFunction(fn, (x, self.u.reshape(-1), self.wind.reshape(-1)))
+        self.x_next = self.call.out["x_next"]
+        self.readings = self.call.out.get("r", np.zeros((0, N_READINGS)))
 
 
 class AnalyticPlant(HeldCommandStepping):
-    """Integrates ``controllers.model.dynamics`` (compiled once with CasADi) at ``dt_s``."""
+    """Integrates ``controllers.model.dynamics`` (compiled once with CasADi) at ``dt_s``.
+
+    Every advance is one call of a CasADi function (per chunk plan, cached) that integrates
+    all its physics steps and returns the sensor readings where a sensor is due, written
+    straight into numpy arrays: no numpy model and no DM conversion in the loop.
+    """
 
     name = "analytic"
 
@@ -87,20 +124,19 @@ class AnalyticPlant(HeldCommandStepping):
         self._lag = MotorLag(options.motor_time_constant_s, options.dt_s)
         self._noise = SensorNoise(options.noise, options.seed)
         self._sensors = SensorSuite(options.sensors, options.dt_s, options.seed)
-        self._x = np.zeros(12)
+        self._x = np.zeros(NX)
         self._cmd_speeds = np.zeros(4)
-        # Without lag or gusts the input is constant over an advance: one CasADi call runs all
-        # n steps (same SX step function, so the same arithmetic), cached per n.
+        # Without lag or gusts the input is constant over an advance: the step function is
+        # folded over each chunk; with either, the inputs are computed step by step in numpy
+        # (the lag's and the gusts' own code) and passed as one column per step.
         self._held_input = options.motor_time_constant_s <= 0.0 and not any(
             s > 0.0 for s in options.wind.gust_std_m_s
         )
-        self._folds: dict[int, ca.Function] = {}
-        # With sensors: the readings (and, input held, whole advances) are CasADi functions
-        # wired to these arrays, so no numpy model and no DM conversion per sample.
-        self._in = (np.zeros(NX), np.zeros(NU), np.zeros(3))
         self._readings_fn = readings_function(self._true, options.plant_drag)
-        self._readings = BoundFunction(self._readings_fn, self._in)
-        self._advances: dict[tuple[Chunk, ...], BoundFunction] = {}
+        self._x_in = np.zeros(NX)
+        self._now_in = (self._x_in, np.zeros(NU), np.zeros(3))
+        self._now = BoundFunction(self._readings_fn, self._now_in)
+        self._advances: dict[tuple[Chunk, ...], _Advance] = {}
 
     def reset(self, x0: State) -> State:
         """Place the vehicle at ``x0`` with rotors spinning at the nominal hover speed."""
@@ -118,56 +154,31 @@ class AnalyticPlant(HeldCommandStepping):
 
     def advance(self, n_steps: int) -> State:
         """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
-        if not (self._sensors.enabled and self._held_input):
-            return super().advance(n_steps)
         plan = self._sensors.plan(n_steps)
-        if not any(due for _, due in plan):
-            return super().advance(n_steps)
-        fn = self._advances.get(plan)
-        if fn is None:
-            fn = advance_function(self._step, self._readings_fn, plan)
-            fn = self._advances[plan] = BoundFunction(fn, self._in)
-        # Lag and gusts are advanced once, as in _advance_held: both off, they hold still.
-        self._set_inputs(self._wrench(self._lag.advance(self._cmd_speeds)), self._gusts.advance())
-        fn.trigger()
-        self._x = fn.out["x_next"].copy()
-        self._sensors.record(n_steps, fn.out["r"])
+        adv = self._advances.get(plan)
+        if adv is None:
+            fn = advance_function(self._step, self._readings_fn, plan, held=self._held_input)
+            adv = self._advances[plan] = _Advance(fn, self._x_in, n_steps, self._held_input)
+        # Held input: lag and gusts advanced once return what they would every step.
+        for j in range(len(adv.u)):
+            adv.u[j] = self._wrench(self._lag.advance(self._cmd_speeds))
+            adv.wind[j] = self._gusts.advance()
+        adv.x[:] = self._x
+        adv.call.trigger()
+        self._x = adv.x_next.copy()
+        self._sensors.record(n_steps, adv.readings)
         self.time_s += n_steps * self.dt_s
         return self._state()
 
     def _wrench(self, speeds: np.ndarray) -> np.ndarray:
         return self._true.mixer @ (self._true.kf * speeds**2)
 
-    def _set_inputs(self, wrench: np.ndarray, wind_w: np.ndarray) -> None:
-        x, u, wind = self._in
-        x[:], u[:], wind[:] = self._x, wrench, wind_w
-
     def _ideal_readings(self) -> np.ndarray:
         """What ideal sensors at the centre of mass read now (the MuJoCo sensors' definitions)."""
-        self._set_inputs(self._wrench(self._lag.speeds), self._gusts.current_w)
-        self._readings.trigger()
-        return self._readings.out["r"].copy()
-
-    def _integrate(self, n_steps: int) -> None:
-        if self._held_input and n_steps > 1:
-            self._x = self._advance_held(n_steps)
-        else:
-            x = self._x
-            for _ in range(n_steps):
-                wrench = self._wrench(self._lag.advance(self._cmd_speeds))
-                wind = self._gusts.advance()
-                x = np.asarray(self._step(x, wrench, wind)).ravel()
-            self._x = x
-        self.time_s += n_steps * self.dt_s
-
-    def _advance_held(self, n_steps: int) -> np.ndarray:
-        # Lag and gusts are advanced once: with both off they return the same values every step.
-        speeds = self._lag.advance(self._cmd_speeds)
-        wind = self._gusts.advance()
-        fold = self._folds.get(n_steps)
-        if fold is None:
-            fold = self._folds[n_steps] = self._step.fold(n_steps)
-        return np.asarray(fold(self._x, self._wrench(speeds), wind)).ravel()
+        x, u, wind = self._now_in
+        x[:], u[:], wind[:] = self._x, self._wrench(self._lag.speeds), self._gusts.current_w
+        self._now.trigger()
+        return self._now.out["r"].copy()
 
     def _state(self) -> State:
         return State.from_vector(self._x)

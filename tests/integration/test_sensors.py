@@ -16,6 +16,7 @@ from quadsim.plants.base import (
     SensorsSpec,
     TrackerAttSpec,
     TrackerPosSpec,
+    WindSpec,
 )
 from quadsim.plants.mujoco import MujocoPlant
 
@@ -101,3 +102,166 @@ def test_model_without_the_sensors_is_a_one_line_model_error(tmp_path):
         pass
     with pytest.raises(ModelError, match="needs a sensor named 'imu_gyro'"):
         MujocoPlant(PlantOptions(sensors=SensorsSpec(enabled=True)), model_path=path)
+
+
+# --- The fast paths: same numbers as the plain per-step, per-sample formulas ----------------
+
+ODD = SensorsSpec(
+    enabled=True,
+    gyro=GyroSpec(rate_hz=333.0, noise_std=0.01, bias_walk_std=0.001),
+    accel=AccelSpec(rate_hz=250.0, noise_std=0.0, bias_walk_std=0.02, latency_samples=2),
+    tracker_pos=TrackerPosSpec(rate_hz=90.0, noise_std=0.003, latency_samples=3),
+    tracker_att=TrackerAttSpec(rate_hz=120.0, noise_std=0.01, latency_samples=1),
+)
+
+
+@pytest.mark.parametrize("width", [3, 6])
+def test_numpy_fills_a_block_with_the_draws_one_at_a_time(width):
+    # What the sensors' error blocks rely on (numpy's Generator, any block split).
+    one, block = np.random.default_rng([7, 3, 1]), np.random.default_rng([7, 3, 1])
+    singles = np.array([one.normal(size=width) for _ in range(700)])
+    blocks = np.vstack([block.normal(size=(n, width)) for n in (1, 512, 187)])
+    np.testing.assert_array_equal(singles, blocks)
+
+
+def _per_sample_reference(spec, dt_s, seed, samples_at):
+    """The error model one sample at a time: bias += walk z; value = ideal + bias + noise z'."""
+    from quadsim.plants.sensors import READINGS, _rotate_quat
+
+    out = []
+    channels = [spec.gyro, spec.accel, spec.tracker_pos, spec.tracker_att]
+    for index, (kind, sub) in enumerate(zip(SensorKind, channels, strict=True)):
+        period = max(1, int(round(1.0 / (sub.rate_hz * dt_s))))
+        rng, bias = np.random.default_rng([seed, 3, index]), np.zeros(3)
+        for step, readings in samples_at:
+            if step % period:
+                continue
+            if sub.bias_walk_std > 0.0:
+                bias += sub.bias_walk_std * np.sqrt(period * dt_s) * rng.normal(size=3)
+            noise = sub.noise_std * rng.normal(size=3) if sub.noise_std > 0.0 else 0.0
+            ideal = readings[READINGS[kind]]
+            value = (
+                _rotate_quat(ideal, bias + noise)
+                if kind is SensorKind.TRACKER_QUAT
+                else ideal + (bias + noise)
+            )
+            out.append((kind, step * dt_s, value))
+    return out
+
+
+def test_suite_samples_equal_the_per_sample_error_model_bit_for_bit():
+    from quadsim.plants.sensors import SensorSuite
+
+    dt_s, seed = 0.001, 11
+    suite = SensorSuite(ODD, dt_s, seed)
+    rng = np.random.default_rng(0)
+    taken, delivered = [], []
+    for n_steps in [10] * 300 + [3, 7, 1, 9, 13, 4, 6] * 20:  # > 512 gyro samples: two blocks
+        ends = np.cumsum([c for c, _ in suite.plan(n_steps)]) + suite.step
+        due_steps = [int(e) for e, (_, due) in zip(ends, suite.plan(n_steps), strict=True) if due]
+        rows = rng.normal(size=(len(due_steps), 13))
+        rows[:, 9:] /= np.linalg.norm(rows[:, 9:], axis=1, keepdims=True)
+        suite.record(n_steps, list(rows))
+        taken += list(zip(due_steps, rows, strict=True))
+        batch = suite.read()
+        assert [s.t_s for s in batch] == sorted(s.t_s for s in batch)
+        delivered += batch
+    expected = _per_sample_reference(ODD, dt_s, seed, taken)
+    channels = [ODD.gyro, ODD.accel, ODD.tracker_pos, ODD.tracker_att]
+    for kind, sub in zip(SensorKind, channels, strict=True):
+        got = [s for s in delivered if s.kind is kind]
+        want = [e for e in expected if e[0] is kind]
+        # The last latency_samples samples are still on their way.
+        assert len(got) == len(want) - sub.latency_samples > 100
+        for sample, (_, t_s, value) in zip(got, want, strict=False):
+            assert sample.t_s == t_s
+            np.testing.assert_array_equal(sample.value, value)
+
+
+EVERY_10_STEPS = SensorsSpec(
+    enabled=True,
+    gyro=GyroSpec(rate_hz=100.0, noise_std=0.0, bias_walk_std=0.0),
+    accel=AccelSpec(rate_hz=100.0, noise_std=0.0, bias_walk_std=0.0),
+    tracker_pos=TrackerPosSpec(rate_hz=100.0, noise_std=0.0, latency_samples=0),
+    tracker_att=TrackerAttSpec(rate_hz=100.0, noise_std=0.0, latency_samples=0),
+)
+HELD = {"wind": WindSpec(mean_w=(1.0, -0.5, 0.2))}
+VARYING = {"motor_time_constant_s": 0.03, "wind": WindSpec(gust_std_m_s=(0.8, 0.8, 0.3))}
+
+
+def _numpy_readings(plant, x):
+    """The readings as the numpy model gives them (the analytic plant's formula until 2026-12)."""
+    from controllers.attitude import euler_zyx_to_quat_wxyz
+    from controllers.model import dynamics, rotation_body_to_world
+
+    p = plant.options.plant_params
+    wrench = p.mixer @ (p.kf * plant.rotor_speeds_rad_s() ** 2)
+    x_dot = dynamics(x, wrench, params=p, drag=plant.options.plant_drag, wind_w=plant.wind_w)
+    rot = np.array(rotation_body_to_world(x[6], x[7], x[8]))
+    accel = rot.T @ (x_dot[3:6] + np.array([0.0, 0.0, p.gravity_m_s2]))
+    return np.concatenate([x[9:12], accel, x[0:3], euler_zyx_to_quat_wxyz(x[6:9])])
+
+
+@pytest.mark.parametrize("effects", [HELD, VARYING], ids=["held", "lag_gusts"])
+def test_analytic_readings_equal_the_numpy_model(effects):
+    options = PlantOptions(sensors=EVERY_10_STEPS, mass_scale=1.1, drag_scale=1.5, **effects)
+    plant = AnalyticPlant(options)
+    plant.reset(X0)
+    first = plant.read_sensors()
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for _ in range(30):
+        wrench = options.params.hover_wrench + rng.normal(size=4) * [1.0, 0.05, 0.05, 0.02]
+        plant.apply(Command(CommandKind.WRENCH, wrench))
+        x = plant.advance(10).to_vector()  # one sample of each sensor, at the end
+        got = np.concatenate([s.value for s in plant.read_sensors()])
+        want = _numpy_readings(plant, x)
+        # Gyro and tracker position are the state itself. The accelerometer and the quaternion
+        # differ by round-off: CasADi folds (a - g) + g to a, numpy does not, and numpy's and
+        # the C library's sin/cos may differ in the last bit.
+        copied = np.r_[0:3, 6:9]
+        np.testing.assert_array_equal(got[copied], want[copied])
+        worst = max(worst, np.max(np.abs(got - want)))
+    # Measured: 1.8e-15 here (3.6e-15 on a 2 s flight); margin x300.
+    assert worst < 1e-12, worst
+    assert len(first) == 4
+
+
+@pytest.mark.parametrize("sensors", [SensorsSpec(), ODD], ids=["off", "on"])
+@pytest.mark.parametrize("effects", [HELD, VARYING], ids=["held", "lag_gusts"])
+def test_analytic_advance_is_the_per_step_rk4_bit_for_bit(effects, sensors):
+    # One compiled call per advance, with or without sensor samples in it: every physics
+    # step is still the RK4 step function on that step's lag and gust values.
+    from controllers.model import casadi_rk4_function
+    from quadsim.plants.disturbances import Gusts, MotorLag
+
+    options = PlantOptions(sensors=sensors, mass_scale=1.1, seed=4, **effects)
+    plant = AnalyticPlant(options)
+    plant.reset(X0)
+    p, dt_s = options.plant_params, options.dt_s
+    step = casadi_rk4_function(dt_s, params=p, drag=options.plant_drag, with_wind=True)
+    lag, gusts = MotorLag(options.motor_time_constant_s, dt_s), Gusts(options.wind, dt_s, 4)
+    lag.reset(np.full(4, options.params.hover_rotor_speed_rad_s))
+    x = X0.to_vector()
+    rng = np.random.default_rng(2)
+    for n_steps in [10] * 20 + [3, 7, 1, 9]:
+        wrench = options.params.hover_wrench + rng.normal(size=4) * [1.0, 0.05, 0.05, 0.02]
+        speeds = plant.apply(Command(CommandKind.WRENCH, wrench)).rotor_speeds_rad_s
+        for _ in range(n_steps):
+            u = p.mixer @ (p.kf * lag.advance(speeds) ** 2)
+            x = np.asarray(step(x, u, gusts.advance())).ravel()
+        np.testing.assert_array_equal(plant.advance(n_steps).to_vector(), x)
+
+
+def test_analytic_truth_with_sensors_on_flies_bit_identically():
+    from quadsim.scenario.loading import load_scenario
+    from quadsim.sim.runner import run_scenario
+
+    base = ["duration_s=2", "plant.kind=analytic"]
+    plain = run_scenario(load_scenario("helical_motor_lag", base), controllers=("pd",))[0].log
+    sensed = run_scenario(
+        load_scenario("helical_motor_lag", [*base, "plant.sensors.enabled=true"]),
+        controllers=("pd",),
+    )[0].log
+    np.testing.assert_array_equal(plain.x, sensed.x)
+    np.testing.assert_array_equal(plain.wrench, sensed.wrench)
