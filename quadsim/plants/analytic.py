@@ -60,26 +60,24 @@ def advance_function(
         step: The RK4 step ``(x, u, wind_w) -> x_next`` over one physics step.
         readings: ``readings_function``'s output.
         plan: The advance's chunks (``SensorSuite.plan``).
-        held: Input held over the advance: ``u`` (4,) and ``wind_w`` (3,), each chunk the step
-            folded over its steps. Otherwise (motor lag, gusts) one column per physics step,
-            (4, n) and (3, n), and one step call each.
+        held: Input held over the advance: ``u`` (4,) and ``wind_w`` (3,). Otherwise (motor
+            lag, gusts) one column per physics step, (4, n) and (3, n).
 
     Returns:
         The state after the advance and, if a sensor is due in it, ``r``: the readings at the
         end of every chunk with a sensor due (one column each, ``sensors.READINGS`` order),
-        under that step's input. Each physics step is the one SX step function's arithmetic,
-        so the state is bit for bit what per-step calls give, with or without sensors.
+        under that step's input. Each chunk is the step function folded over its steps (the
+        fold takes the chunk's input columns, or repeats a held one), so every physics step is
+        the one SX step function's arithmetic: the state is bit for bit what per-step calls
+        give, with or without sensors.
     """
     n = sum(chunk for chunk, _ in plan)
     cols = 1 if held else n
     x, u, wind = ca.MX.sym("x", NX), ca.MX.sym("u", NU, cols), ca.MX.sym("wind_w", 3, cols)
     xk, k, r = x, 0, []
     for chunk, due in plan:
-        if held:
-            xk = (step if chunk == 1 else step.fold(chunk))(xk, u, wind)
-        else:
-            for j in range(k, k + chunk):
-                xk = step(xk, u[:, j], wind[:, j])
+        fn = step if chunk == 1 else step.fold(chunk)
+        xk = fn(xk, u, wind) if held else fn(xk, u[:, k : k + chunk], wind[:, k : k + chunk])
         k += chunk
         if due:
             last = 0 if held else k - 1
@@ -88,6 +86,10 @@ def advance_function(
     if r:
         outputs, names = [xk, ca.horzcat(*r)], ["x_next", "r"]
     return ca.Function("analytic_advance", [x, u, wind], outputs, ["x", "u", "wind_w"], names)
+
+
+# Longest advance one call integrates with sensors on (a 500 Hz IMU at 1 ms: 50 samples).
+_MAX_SENSED_STEPS = 100
 
 
 class _Advance:
@@ -154,6 +156,16 @@ class AnalyticPlant(HeldCommandStepping):
 
     def advance(self, n_steps: int) -> State:
         """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
+        if self._sensors.enabled:
+            # A long advance (a test hovering for seconds) goes in pieces, so no call's graph
+            # holds thousands of samples; the steps and samples are the same either way.
+            while n_steps > _MAX_SENSED_STEPS:
+                self._advance(_MAX_SENSED_STEPS)
+                n_steps -= _MAX_SENSED_STEPS
+        self._advance(n_steps)
+        return self._state()
+
+    def _advance(self, n_steps: int) -> None:
         plan = self._sensors.plan(n_steps)
         adv = self._advances.get(plan)
         if adv is None:
@@ -168,7 +180,6 @@ class AnalyticPlant(HeldCommandStepping):
         self._x = adv.x_next.copy()
         self._sensors.record(n_steps, adv.readings)
         self.time_s += n_steps * self.dt_s
-        return self._state()
 
     def _wrench(self, speeds: np.ndarray) -> np.ndarray:
         return self._true.mixer @ (self._true.kf * speeds**2)
