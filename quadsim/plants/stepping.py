@@ -1,9 +1,11 @@
 """What both plants do alike between the control loop and their own integrator.
 
 Both hold the rotor speeds a command allocates to, and both advance in chunks between sensor
-samples (``plant.sensors``), so each plant only says how it integrates (``_integrate``), what
-its ideal sensor readings are (``_ideal_readings``, one vector laid out as
-``sensors.READINGS``) and what its state is (``_state``).
+samples (``plant.sensors``), so a plant only says how it integrates (``_integrate``), what its
+ideal sensor readings are (``_ideal_readings``, one vector laid out as ``sensors.READINGS``)
+and what its state is (``_state``). The analytic plant replaces ``advance`` with one compiled
+call per advance that integrates every chunk and reads the sensors itself (same plan, same
+``SensorSuite.record``).
 """
 
 from __future__ import annotations
