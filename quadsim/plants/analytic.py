@@ -166,6 +166,8 @@ class AnalyticPlant(HeldCommandStepping):
         return self._state()
 
     def _advance(self, n_steps: int) -> None:
+        if n_steps <= 0:  # nothing happens, as with the per-step loop (CasADi folds need n > 0)
+            return
         plan = self._sensors.plan(n_steps)
         adv = self._advances.get(plan)
         if adv is None:

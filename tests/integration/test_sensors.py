@@ -244,7 +244,7 @@ def test_analytic_advance_is_the_per_step_rk4_bit_for_bit(effects, sensors):
     lag.reset(np.full(4, options.params.hover_rotor_speed_rad_s))
     x = X0.to_vector()
     rng = np.random.default_rng(2)
-    for n_steps in [10] * 20 + [3, 7, 1, 9, 250]:  # 250: a long advance goes in pieces
+    for n_steps in [10] * 20 + [3, 7, 1, 0, 9, 250]:  # 250: a long advance goes in pieces
         wrench = options.params.hover_wrench + rng.normal(size=4) * [1.0, 0.05, 0.05, 0.02]
         speeds = plant.apply(Command(CommandKind.WRENCH, wrench)).rotor_speeds_rad_s
         for _ in range(n_steps):
