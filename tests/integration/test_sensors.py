@@ -124,9 +124,24 @@ def test_numpy_fills_a_block_with_the_draws_one_at_a_time(width):
     np.testing.assert_array_equal(singles, blocks)
 
 
+def _rotate_quat(q, small_b):
+    """q (x) [1, small_b / 2], normalised: the tracker attitude error (docs/estimation.md)."""
+    w1, x1, y1, z1 = q
+    w2, x2, y2, z2 = np.array([1.0, *(0.5 * small_b)])
+    out = np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
+    return out / np.linalg.norm(out)
+
+
 def _per_sample_reference(spec, dt_s, seed, samples_at):
     """The error model one sample at a time: bias += walk z; value = ideal + bias + noise z'."""
-    from quadsim.plants.sensors import READINGS, _rotate_quat
+    from quadsim.plants.sensors import READINGS
 
     out = []
     channels = [spec.gyro, spec.accel, spec.tracker_pos, spec.tracker_att]
