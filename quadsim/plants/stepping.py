@@ -1,8 +1,11 @@
 """What both plants do alike between the control loop and their own integrator.
 
 Both hold the rotor speeds a command allocates to, and both advance in chunks between sensor
-samples (``plant.sensors``), so each plant only says how it integrates (``_integrate``), what
-its ideal sensor readings are (``_ideal_readings``) and what its state is (``_state``).
+samples (``plant.sensors``), so a plant only says how it integrates (``_integrate``), what its
+ideal sensor readings are (``_ideal_readings``, one vector laid out as ``sensors.READINGS``)
+and what its state is (``_state``). The analytic plant replaces ``advance`` with one compiled
+call per advance that integrates every chunk and reads the sensors itself (same plan, same
+``SensorSuite.record``).
 """
 
 from __future__ import annotations
@@ -10,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.base import Command, State
-from controllers.estimation.measurements import SensorKind, SensorSample
+from controllers.estimation.measurements import SensorSample
 from quadsim.plants.allocation import Actuation, allocate
 from quadsim.plants.base import PlantOptions
 from quadsim.plants.sensors import SensorSuite
@@ -35,10 +38,14 @@ class HeldCommandStepping:
 
     def advance(self, n_steps: int) -> State:
         """Integrate ``n_steps`` physics steps; rotors, wind and lag update once per step."""
-        for chunk, sample in self._sensors.schedule(n_steps):
+        # Without sensors the plan is one chunk, so the plant integrates exactly as it would
+        # with no sensor code at all; with sensors the samples are taken after the advance.
+        readings = []
+        for chunk, due in self._sensors.plan(n_steps):
             self._integrate(chunk)
-            if sample:
-                self._sensors.sample(self._ideal_readings())
+            if due:
+                readings.append(self._ideal_readings())
+        self._sensors.record(n_steps, readings)
         return self._state()
 
     def read_sensors(self) -> list[SensorSample]:
@@ -48,7 +55,7 @@ class HeldCommandStepping:
     def _integrate(self, n_steps: int) -> None:
         raise NotImplementedError
 
-    def _ideal_readings(self) -> dict[SensorKind, np.ndarray]:
+    def _ideal_readings(self) -> np.ndarray:
         raise NotImplementedError
 
     def _state(self) -> State:
