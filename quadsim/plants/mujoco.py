@@ -35,11 +35,11 @@ from quadsim.plants.sensors import N_READINGS, READINGS, SensorSuite
 from quadsim.plants.stepping import HeldCommandStepping
 from quadsim.plants.variant import Layout, base_layout, build_variant
 
-_BAD_STATE_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQACC,
-)
+_BAD_STATE_WARNINGS = [
+    int(mujoco.mjtWarning.mjWARN_BADQPOS),
+    int(mujoco.mjtWarning.mjWARN_BADQVEL),
+    int(mujoco.mjtWarning.mjWARN_BADQACC),
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -415,7 +415,8 @@ class MujocoPlant(HeldCommandStepping):
         self._hub.add(self.data, self.data.qfrc_applied)
 
     def _warning_count(self) -> int:
-        return sum(int(self.data.warning[w].number) for w in _BAD_STATE_WARNINGS)
+        # One indexed read of the counters (a per-warning loop cost ~10 us per advance).
+        return int(self.data.warning.number[_BAD_STATE_WARNINGS].sum())
 
     def _state(self) -> State:
         d = self.data
