@@ -39,6 +39,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--limit", type=int, metavar="N", help="run at most N missing runs now (then --resume)"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--no-plots", action="store_true", help="write runs.csv and summary.md without the PNGs"
+    )
     p.set_defaults(func=run)
 
 
@@ -82,18 +85,20 @@ def run(args: argparse.Namespace) -> int:
         print(f"interrupted: finished runs are in {table.path}; continue with --resume")
         return EXIT_INTERRUPTED
     progress.close()
-    return _finish(sweep, units, table, out, lost)
+    return _finish(sweep, units, table, out, lost, plots=not args.no_plots)
 
 
-def _finish(sweep: Sweep, units: list[WorkUnit], table: RunsTable, out: Path, lost: int) -> int:
+def _finish(
+    sweep: Sweep, units: list[WorkUnit], table: RunsTable, out: Path, lost: int, *, plots: bool
+) -> int:
     missing = _missing(units, table.done)
     if not missing:
         table.sort([u.run_id for u in units])
     table.close()
     from quadsim.sweep.report import write_report  # matplotlib: imported only when reporting
 
-    print(write_report(sweep, units, table.rows, out))
-    print(f"wrote {table.path}, {out / 'summary.md'} and plots")
+    print(write_report(sweep, units, table.rows, out, plots=plots))
+    print(f"wrote {table.path}, {out / 'summary.md'}" + (" and plots" if plots else ""))
     if missing:
         print(f"{len(missing)} runs still missing; continue with: quadsim sweep ... --resume")
     errors = sum(r["status"] == "error" for r in table.rows)

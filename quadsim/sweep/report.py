@@ -25,7 +25,14 @@ METRICS = (("ise", "ISE"), ("itae", "ITAE"), ("rmse_m", "RMSE [m]"))
 _WORST_SHOWN = 3
 
 
-def write_report(sweep: Sweep, units: Sequence[WorkUnit], rows: Sequence[Row], out: Path) -> str:
+def write_report(
+    sweep: Sweep,
+    units: Sequence[WorkUnit],
+    rows: Sequence[Row],
+    out: Path,
+    *,
+    plots: bool = True,
+) -> str:
     """Write ``out/summary.md`` and the plots; return the summary's headline.
 
     Args:
@@ -33,6 +40,7 @@ def write_report(sweep: Sweep, units: Sequence[WorkUnit], rows: Sequence[Row], o
         units: Its full plan (run_id -> overrides, for the replay commands).
         rows: Table rows, parsed (numbers as numbers, blank cells absent).
         out: Output folder.
+        plots: Also draw the PNG plots (the summary then links them).
 
     Returns:
         The headline (also the summary's first paragraph).
@@ -43,7 +51,8 @@ def write_report(sweep: Sweep, units: Sequence[WorkUnit], rows: Sequence[Row], o
     lines += _stats_table(by_name)
     lines += _comparison(sweep.controllers, by_name)
     lines += _worst_cases(sweep, {u.run_id: u for u in units}, by_name)
-    lines += ["## Plots", ""] + [f"![{p.stem}]({p.name})" for p in _plots(sweep, by_name, out)]
+    if plots:
+        lines += ["## Plots", ""] + [f"![{p.stem}]({p.name})" for p in _plots(sweep, by_name, out)]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     return headline
 

@@ -64,7 +64,7 @@ def test_sweep_killed_with_sigkill_and_resumed_loses_and_duplicates_nothing(swee
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OPENBLAS_NUM_THREADS": "1"}
     entry = "import sys; from quadsim.cli.main import main; sys.exit(main())"
     argv = [sys.executable, "-c", entry, "sweep", str(sweep_file), "--quiet"]
-    argv += ["--out", str(out), "--workers", "1"]
+    argv += ["--out", str(out), "--workers", "1", "--no-plots"]
     # Its own session: the kill takes the pool's worker processes down with it, as a crash would.
     proc = subprocess.Popen(
         argv, env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
@@ -81,7 +81,8 @@ def test_sweep_killed_with_sigkill_and_resumed_loses_and_duplicates_nothing(swee
             os.killpg(proc.pid, signal.SIGKILL)
     before = _finished(out)
     assert 4 <= len(before) < RUNS  # killed mid-way, with finished rows on disk
-    assert main(["sweep", str(sweep_file), "--quiet", "--out", str(out), "--resume"]) == 0
+    resume = ["sweep", str(sweep_file), "--quiet", "--out", str(out), "--resume", "--no-plots"]
+    assert main(resume) == 0
     after = _rows(out)
     keys = [(r["run_id"], r["controller"]) for r in after]
     assert len(keys) == RUNS and len(set(keys)) == RUNS  # nothing lost, nothing twice

@@ -107,8 +107,11 @@ def test_sweep_table_is_identical_on_dask_when_same_sweep_seed(sweep_file, tmp_p
 
 def test_sweep_starts_its_own_dask_cluster_when_no_address(sweep_file, tmp_path):
     sweep_file.write_text(SWEEP.replace("[0.9, 1.1]", "[1.0]").replace("samples: 2", "samples: 1"))
-    assert sweep(sweep_file, tmp_path / "out", "--executor", "dask", "--workers", "1") == 0
-    assert len(table(tmp_path / "out")) == 2
+    out = tmp_path / "out"
+    assert sweep(sweep_file, out, "--executor", "dask", "--workers", "1", "--no-plots") == 0
+    assert len(table(out)) == 2
+    # --no-plots: the summary without its Plots section, no PNG drawn.
+    assert "## Plots" not in (out / "summary.md").read_text() and not list(out.glob("*.png"))
 
 
 def test_sweep_records_a_run_that_raises_and_goes_on(sweep_file, tmp_path, capsys, monkeypatch):
@@ -129,7 +132,7 @@ def test_sweep_records_a_run_that_raises_and_goes_on(sweep_file, tmp_path, capsy
     monkeypatch.setattr(sweep_cli, "warm_up", warm_up_then_lose_the_model)
     text = SWEEP.replace("  plant.mass_scale: [0.9, 1.1]", "  plant.model: [null, m.xml]")
     sweep_file.write_text(text)
-    assert sweep(sweep_file, tmp_path / "out") == 1
+    assert sweep(sweep_file, tmp_path / "out", "--no-plots") == 1
     rows = table(tmp_path / "out")
     failed = [r for r in rows if r["status"] == "error"]
     assert len(rows) == 8 and len(failed) == 4
@@ -159,7 +162,7 @@ def test_sweep_resume_runs_every_run_exactly_once_when_interrupted(sweep_file, t
 def test_sweep_refuses_existing_results_when_not_resuming(sweep_file, tmp_path, capsys):
     out = tmp_path / "out"
     # One run here, in this process: the refusals are about the results folder, not workers.
-    assert sweep(sweep_file, out, "--limit", "1", "--workers", "1") == 0
+    assert sweep(sweep_file, out, "--limit", "1", "--workers", "1", "--no-plots") == 0
     assert sweep(sweep_file, out) == 2
     assert "pass --resume" in capsys.readouterr().err
     sweep_file.write_text(SWEEP.replace("seed: 3", "seed: 4"))
