@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import enum
+import functools
 import math
 import types
 import typing
@@ -48,8 +49,7 @@ def build(cls: type[T], data: Any, *, source: str, where: str) -> T:
         data = {}
     if not isinstance(data, Mapping):
         fail(source, where or "(top level)", f"must be a mapping, got {_describe(data)}")
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    hints, fields = _schema_of(cls)
     reject_unknown_keys(data, fields, source=source, where=where)
     values = {}
     for name, field in fields.items():
@@ -71,6 +71,12 @@ def build(cls: type[T], data: Any, *, source: str, where: str) -> T:
         if first in fields and " " in message:
             fail(source, _join(where, first), message.split(" ", 1)[1])
         fail(source, f"{where}:" if where else "", message)
+
+
+@functools.cache
+def _schema_of(cls: type) -> tuple[dict[str, Any], dict[str, dataclasses.Field]]:
+    """A dataclass's resolved annotations and init fields (resolving them was most of a build)."""
+    return typing.get_type_hints(cls), {f.name: f for f in dataclasses.fields(cls) if f.init}
 
 
 def flatten_keys(node: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
