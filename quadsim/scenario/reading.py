@@ -34,6 +34,7 @@ MAX_VALUES = 100_000
 _PARSED_CACHE_LIMIT = 256
 _PARSED_TEXT_LIMIT = 64_000
 _parsed: dict[str, Any] = {}
+_FAST_LOADER = getattr(yaml, "CSafeLoader", None)  # None where PyYAML was built without libyaml
 
 
 def read_yaml(
@@ -114,27 +115,40 @@ def parse_yaml(
 
 
 def _parse_checked(text: str, source: str, where: str) -> Any:
-    """Depth, duplicate-key and size checks, then the document (not yet checked for finiteness)."""
-    try:
-        _check_depth(text, source)
-        loader = yaml.SafeLoader(text)
+    """Depth, duplicate-key and size checks, then the document (not yet checked for finiteness).
+
+    Text libyaml takes is parsed with it (several times faster than PyYAML's pure-Python
+    parser, same nodes, same constructor); text it refuses, or with a character PyYAML's reader
+    refuses, goes through PyYAML itself, so every refusal reads exactly as before.
+    """
+    if _FAST_LOADER is not None and not yaml.reader.Reader.NON_PRINTABLE.search(text):
         try:
-            node = loader.get_single_node()
-            if node is None:
-                return None
-            _check_nodes(node, source, where)
-            data = loader.construct_document(node)
-        finally:
-            loader.dispose()
+            return _compose_checked(_FAST_LOADER, text, source, where)
+        except yaml.YAMLError:
+            pass
+    try:
+        return _compose_checked(yaml.SafeLoader, text, source, where)
     except yaml.YAMLError as exc:
         fail(source, where, f"not valid YAML{_at(exc)}: {_problem(exc)}")
-    return data
 
 
-def _check_depth(text: str, source: str) -> None:
+def _compose_checked(loader_class: type, text: str, source: str, where: str) -> Any:
+    _check_depth(loader_class, text, source)
+    loader = loader_class(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_nodes(node, source, where)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _check_depth(loader_class: type, text: str, source: str) -> None:
     # The event parser is a state machine (no recursion): measure nesting before composing.
     depth = 0
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+    for event in yaml.parse(text, Loader=loader_class):
         if isinstance(event, yaml.CollectionStartEvent):
             depth += 1
             if depth > MAX_DEPTH:

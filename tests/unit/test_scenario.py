@@ -117,6 +117,22 @@ def test_a_model_file_is_checked_at_load_and_again_once_edited(tmp_path):
     assert load_scenario(path).plant.model == "m.xml"
 
 
+def test_libyaml_and_pyyaml_read_every_shipped_file_alike():
+    import yaml
+
+    from quadsim.paths import data_dir
+    from quadsim.scenario import reading
+
+    if reading._FAST_LOADER is None:
+        pytest.skip("PyYAML without libyaml: only the pure-Python parser runs")
+    files = [p for d in ("scenarios", "sweeps") for p in data_dir(d).rglob("*.yaml")]
+    assert len(files) > 10
+    for path in files:
+        text = path.read_text()
+        fast = reading._compose_checked(reading._FAST_LOADER, text, str(path), "")
+        assert fast == reading._compose_checked(yaml.SafeLoader, text, str(path), ""), path
+
+
 def test_load_scenario_reports_unknown_shipped_name():
     with pytest.raises(ScenarioError, match="unknown scenario 'helicall'; shipped scenarios"):
         load_scenario("helicall")
