@@ -7,6 +7,9 @@ The rotation is ``R = Rz(psi) Ry(theta) Rx(phi)`` (body to world), as in
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
 
@@ -21,18 +24,24 @@ def euler_zyx_to_quat_wxyz(euler_rad: np.typing.ArrayLike) -> np.ndarray:
     """
     e = np.asarray(euler_rad, dtype=float)
     half = 0.5 * np.atleast_2d(e)
-    cr, cp, cy = np.cos(half).T
-    sr, sp, sy = np.sin(half).T
-    q = np.stack(
-        [
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        ],
-        axis=1,
-    )
+    q = np.stack(quat_wxyz_of_half_angles(np.cos(half).T, np.sin(half).T), axis=1)
     return q.reshape(4) if e.ndim == 1 else q
+
+
+def quat_wxyz_of_half_angles(cos_half: Sequence[Any], sin_half: Sequence[Any]) -> list[Any]:
+    """``[w, x, y, z]`` from cos and sin of (phi/2, theta/2, psi/2): numbers, arrays or symbols.
+
+    The one home of the formula: ``euler_zyx_to_quat_wxyz`` calls it on numpy arrays, the
+    analytic plant's sensor function on CasADi symbols.
+    """
+    cr, cp, cy = cos_half
+    sr, sp, sy = sin_half
+    return [
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ]
 
 
 def quat_wxyz_to_euler_zyx(quat_wxyz: np.typing.ArrayLike) -> np.ndarray:

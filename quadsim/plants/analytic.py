@@ -12,6 +12,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from controllers.attitude import quat_wxyz_of_half_angles
 from controllers.base import State
 from controllers.model import NU, NX, casadi_rk4_function, dynamics, rotation_body_to_world
 from controllers.nmpc.sensitivities import BoundFunction
@@ -23,16 +24,9 @@ from quadsim.plants.stepping import HeldCommandStepping
 
 
 def _quat_wxyz(euler: Any) -> list[Any]:
-    """``controllers.attitude.euler_zyx_to_quat_wxyz`` on CasADi symbols (same formula)."""
+    """``controllers.attitude.euler_zyx_to_quat_wxyz`` on CasADi symbols (the same formula)."""
     half = [0.5 * euler[i] for i in range(3)]
-    cr, cp, cy = (ca.cos(h) for h in half)
-    sr, sp, sy = (ca.sin(h) for h in half)
-    return [
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    ]
+    return quat_wxyz_of_half_angles([ca.cos(h) for h in half], [ca.sin(h) for h in half])
 
 
 def readings_function(params: QuadParams, drag: DragParams) -> ca.Function:
