@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import math
+import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,7 @@ MAX_VALUES = 100_000
 _PARSED_CACHE_LIMIT = 256
 _PARSED_TEXT_LIMIT = 64_000
 _parsed: dict[str, Any] = {}
+_parsed_lock = threading.Lock()
 _FAST_LOADER = getattr(yaml, "CSafeLoader", None)  # None where PyYAML was built without libyaml
 
 
@@ -101,15 +103,16 @@ def parse_yaml(
     Raises:
         ScenarioError: As ``read_yaml``, except the reading and decoding ones.
     """
-    cached = _parsed.get(text)
-    if cached is not None:
-        data = copy.deepcopy(cached)
-    else:
+    with _parsed_lock:
+        cached = _parsed.get(text)
+        data = None if cached is None else copy.deepcopy(cached)
+    if cached is None:
         data = _parse_checked(text, source, where)
         if len(text) <= _PARSED_TEXT_LIMIT and data is not None:
-            if len(_parsed) >= _PARSED_CACHE_LIMIT:
-                _parsed.pop(next(iter(_parsed)))
-            _parsed[text] = copy.deepcopy(data)
+            with _parsed_lock:  # the API may load scenarios from several threads
+                if len(_parsed) >= _PARSED_CACHE_LIMIT:
+                    _parsed.pop(next(iter(_parsed)))
+                _parsed[text] = copy.deepcopy(data)
     _check_finite(data, source, where, nonfinite_ok or (lambda _: False))
     return data
 
