@@ -124,8 +124,14 @@ def warm_up(scenarios: Sequence[Scenario]) -> int:
             if key not in seen:
                 seen.add(key)
                 scenario.make_controller(spec)
-        # The EKF compiles a library of its own (controllers/estimation/kernel.py).
-        key = ("estimator", repr(scenario.estimator), repr(scenario.vehicle))
+        # The EKF compiles a library of its own (controllers/estimation/kernel.py), with the
+        # nominal vehicle and drag model baked in: the same three make the same library.
+        key = (
+            "estimator",
+            repr(scenario.estimator),
+            repr(scenario.vehicle),
+            repr(scenario.plant.drag),
+        )
         if scenario.estimator.kind is not EstimatorKind.TRUTH and key not in seen:
             seen.add(key)
             make_estimator(scenario)
