@@ -415,7 +415,8 @@ class MujocoPlant(HeldCommandStepping):
         self._hub.add(self.data, self.data.qfrc_applied)
 
     def _warning_count(self) -> int:
-        # One indexed read of the counters (a per-warning loop cost ~10 us per advance).
+        # One indexed read of the counters: called twice per integrate call, where a loop over
+        # the three warnings was a measurable share of a sensed run (one call per chunk).
         return int(self.data.warning.number[_BAD_STATE_WARNINGS].sum())
 
     def _state(self) -> State:
