@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from controllers.base import Command, CommandKind, State
+from quadsim.analysis.metrics import distribution
 from quadsim.plants.analytic import AnalyticPlant
 from quadsim.plants.base import PlantOptions, SensorsSpec, WindSpec
 from quadsim.plants.mujoco import MujocoPlant
@@ -56,11 +57,11 @@ def advances() -> None:
                 plant = kind(PlantOptions(sensors=SensorsSpec(enabled=on), **extra))
                 us = per_advance_us(plant)
                 plant.close()
-                p95, p99 = np.percentile(us, [95, 99])
+                d = distribution(us)
                 state = "on" if on else "off"
                 print(
-                    f"{plant.name:<9} {effects:<18} {state:<8} {np.median(us):9.1f} "
-                    f"{p95:7.1f} {p99:7.1f}"
+                    f"{plant.name:<9} {effects:<18} {state:<8} {d['median']:9.1f} "
+                    f"{d['p95']:7.1f} {d['p99']:7.1f}"
                 )
 
 
